@@ -1,0 +1,29 @@
+#pragma once
+// The subcommands of `mimic`. Each adds itself to the app and returns how to run it.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "mimic/job.hpp"
+#include "mimic/registry.hpp"
+
+namespace mimic::cli {
+
+struct Command {
+  CLI::App* app = nullptr;     // the subcommand
+  std::function<int()> run;  // runs it; returns the exit code
+};
+
+struct Globals {
+  Registry registry;
+  int threads = 0;  // 0: OpenMP's default
+  bool quiet = false, verbose = false;
+};
+
+Command add_transfer(CLI::App& app, Globals& g);
+Command add_list(CLI::App& app, Globals& g);
+
+// Options shared by every command that runs transfers.
+void add_schedule_options(CLI::App& cmd, SchedulerOptions& s);
+void add_depth_options(CLI::App& cmd, DepthOptions& d);
+
+}  // namespace mimic::cli

@@ -1,0 +1,55 @@
+// mimic: transfer an expression seen in a depth image onto a reference face mesh.
+// Exit codes: 0 success, 2 bad usage or input, 1 internal failure, 130 cancelled (Ctrl-C).
+#include <omp.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <vector>
+
+#include "builtin.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  // Spin-waiting OpenMP threads slow the serial code between parallel regions on 2 shared cores.
+  setenv("OMP_WAIT_POLICY", "passive", 0);
+  using namespace mimic;
+  cli::Globals g;
+  CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};
+  app.require_subcommand(1);
+  app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", g.verbose, "more detail on stderr");
+  std::vector<cli::Command> commands;
+  try {
+    register_builtin_plugins(g.registry);
+    for (auto add : {cli::add_transfer, cli::add_list}) commands.push_back(add(app, g));
+  } catch (const std::exception& e) {
+    std::cerr << "mimic: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "mimic: " << e.what() << "\n";
+    std::cerr << "run 'mimic --help' or 'mimic <command> --help' for usage\n";
+    return 2;
+  }
+  if (g.threads > 0) omp_set_num_threads(g.threads);
+  for (const auto& c : commands) {
+    if (!c.app->parsed()) continue;
+    try {
+      return c.run();
+    } catch (const InputError& e) {
+      std::cerr << "mimic: error: " << e.what() << "\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "mimic: internal error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  return 2;
+}

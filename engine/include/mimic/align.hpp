@@ -1,0 +1,35 @@
+#pragma once
+// Bringing T into F's frame from the base points.
+#include <string>
+
+#include "mimic/types.hpp"
+
+namespace mimic {
+
+// x_F = scale * rotation * x_T + translation
+struct Similarity {
+  double scale = 1.0;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Vec3 translation = Vec3::Zero();
+  Vec3 apply(const Vec3& x) const { return scale * rotation * x + translation; }
+};
+
+// Umeyama's least-squares similarity (or rigid, with_scale = false) taking src rows onto dst
+// rows (#N by 3 each, N >= 3). `weights` (#N, optional) weigh the pairs.
+Similarity umeyama(const Points& src, const Points& dst, bool with_scale,
+                   const Eigen::VectorXd* weights = nullptr);
+
+struct AlignmentReport {
+  std::string method;  // none | rigid | similarity
+  Similarity transform;
+  int pairs = 0, inliers = 0;
+  double rms_before = 0.0, rms_after = 0.0;  // base-point residual, world units (inliers after)
+};
+
+// Robust to a few wrong pairs: RANSAC over minimal triples (fixed seed) followed by a trimmed
+// refit on the inliers (residual under `inlier_ratio` times the median residual of the best
+// hypothesis, at least 3 pairs).
+AlignmentReport align_base_points(const Points& target, const Points& reference,
+                                  const std::string& method, double inlier_ratio = 3.0);
+
+}  // namespace mimic

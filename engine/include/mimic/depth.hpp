@@ -1,0 +1,48 @@
+#pragma once
+// Depth images as targets: a 16-bit PNG of z (0 = no data) and pinhole intrinsics, OpenCV
+// convention (x right, y down, z forward; pixel centres at integers; u = fx x / z + cx).
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mimic/target.hpp"
+
+namespace mimic {
+
+struct Camera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+  double depth_scale = 0.001;  // metres per PNG unit
+};
+// Reads camera.json (keys fx, fy, cx, cy, width, height, depth_scale). InputError names the key.
+Camera read_camera(const std::string& path);
+
+struct DepthImage {
+  int width = 0, height = 0;
+  std::vector<uint16_t> z;  // row-major, PNG units, 0 = no data
+  uint16_t at(int u, int v) const { return z[static_cast<size_t>(v) * width + u]; }
+};
+// Reads a 16-bit single-channel PNG; InputError on another bit depth or channel count.
+DepthImage read_depth_png(const std::string& path);
+
+struct DepthOptions {
+  int stride = 1;            // keep every stride-th pixel in u and v
+  double min_depth = 0.0;    // metres; pixels nearer are dropped
+  double max_depth = std::numeric_limits<double>::infinity();  // metres; farther are dropped
+  std::array<int, 4> roi{0, 0, 0, 0};  // u0 v0 u1 v1, half-open; all zero = the whole image
+  // Neighbours whose depths differ by more than jump * z are not neighbours (a depth edge):
+  // normals are not smeared across it and both sides count as a border.
+  double jump = 0.05;
+};
+
+// Back-projects every valid pixel (raster order), with normals from the pixel grid oriented
+// toward the camera, and marks border pixels (next to a hole, a depth jump or the image edge).
+Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOptions& opt,
+                       const std::string& source);
+
+// The 3D point seen at pixel (u, v): the nearest valid pixel within `search` pixels, NaN if none.
+Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, double v, int search = 3);
+
+}  // namespace mimic

@@ -1,0 +1,65 @@
+#pragma once
+// The mesh facade: one OpenMesh triangle mesh (double precision) plus the named per-vertex
+// properties that several components must see. Strategies keep their own scratch elsewhere.
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/Utils/PropertyManager.hh>
+#include <string>
+
+#include "mimic/types.hpp"
+
+namespace mimic {
+
+struct MeshTraits : OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+  VertexAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::Status);
+  FaceAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::Status);
+};
+using TriMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+
+class Mesh {
+ public:
+  Mesh();
+  // Takes ownership of `mesh`; the current positions become the rest positions.
+  explicit Mesh(TriMesh mesh);
+  Mesh(const Mesh& other);
+  Mesh& operator=(const Mesh& other);
+
+  int n_vertices() const { return static_cast<int>(m_.n_vertices()); }
+  int n_faces() const { return static_cast<int>(m_.n_faces()); }
+
+  Vec3 position(int v) const;
+  Vec3 rest(int v) const;    // position in F, before any deformation
+  Vec3 normal(int v) const;  // unit area-weighted vertex normal of the current shape
+  bool is_boundary(int v) const;
+
+  Points positions() const;       // #V by 3
+  Points rest_positions() const;  // #V by 3
+  // Moves the vertices (#V by 3) and recomputes normals.
+  void set_positions(const Points& p);
+  // Triangles as vertex ids, #F by 3.
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces() const;
+
+  // Per-vertex state the scheduler writes for observers and writers to read:
+  // the constraint target of the last iteration (NaN where none), its weight (0 where none)
+  // and the base-point index l carried by a vertex (-1 where none).
+  Vec3 constraint_target(int v) const;
+  double constraint_weight(int v) const;
+  void set_constraint(int v, const Vec3& target, double weight);
+  void clear_constraints();
+  int base_id(int v) const;
+  void set_base_id(int v, int l);
+
+  double mean_edge_length() const;
+
+  const TriMesh& openmesh() const { return m_; }
+
+ private:
+  void add_properties();
+  TriMesh m_;
+  OpenMesh::VPropHandleT<OpenMesh::Vec3d> rest_, target_;
+  OpenMesh::VPropHandleT<double> weight_;
+  OpenMesh::VPropHandleT<int> base_;
+};
+
+}  // namespace mimic

@@ -1,0 +1,92 @@
+#pragma once
+// The measures of `mimic eval` and `mimic bench` (DESIGN.md, "How results are judged").
+//
+// Position sets are #V by 3 `Points` of one topology: row i is vertex i of every mesh compared.
+// Distances are in world units, the meshes' own (the face data is in metres; converting to mm is
+// the caller's job). The fit of R to the target points is SurfaceDistance::rms
+// (surface_distance.hpp); it is not repeated here.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mimic/mesh.hpp"
+#include "mimic/types.hpp"
+
+namespace mimic {
+
+// Triangles as vertex ids, #F by 3 (what Mesh::faces() returns).
+using Triangles = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// ---- ground-truth error ------------------------------------------------------------------
+
+// Statistics of the per-vertex distances d_i = |R_i - G_i|, world units.
+struct ErrorStats {
+  double mean = 0.0;
+  double p95 = 0.0;  // 95th percentile, linear between order statistics (numpy's default)
+  double max = 0.0;
+  double rms = 0.0;  // sqrt(mean of d_i^2)
+  int count = 0;     // vertices measured; every field is 0 when none
+};
+
+// Over all vertices, or over the vertex ids `subset` (a duplicate id counts twice).
+// Throws std::invalid_argument when R and G differ in row count or an id is out of range.
+ErrorStats error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr);
+
+// R moved by the rotation and translation (no scale) that best fit it onto G in the least-squares
+// sense over the vertex ids `fit` (all vertices when null; R unchanged when empty):
+// umeyama(R, G, false).
+Points rigidly_aligned(const Points& R, const Points& G, const std::vector<int>* fit = nullptr);
+
+// error_stats after the best rigid fit of R onto G over the same vertices: what is left once a
+// pose offset is forgiven, so rms never exceeds error_stats(R, G, subset).rms. For the pose of
+// the whole face and statistics of a region S, compose instead:
+// error_stats(rigidly_aligned(R, G), G, &S).
+ErrorStats rigid_error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr);
+
+// Ids, ascending, of the vertices with |G_i - F_i| > threshold (world units; 0.001 for 1 mm on
+// the face data): the vertices the expression moves.
+std::vector<int> moving_vertices(const Points& F, const Points& G, double threshold);
+
+// ---- surface health ----------------------------------------------------------------------
+
+struct FlipOptions {
+  // A triangle of R whose height is at most this fraction of its longest edge has collapsed
+  // (to a segment or a point) and lost its orientation: it counts as flipped. Numerically
+  // collinear only, far below any sliver a deformation leaves intact.
+  double collapse_ratio = 1e-12;
+};
+
+// Ids, ascending, of the triangles whose normal in R turned by more than 90 degrees from F
+// (dot of the face normals < 0), plus those collapsed in R (see FlipOptions). A triangle already
+// collapsed in F has no orientation to lose and never counts. F and R: #V by 3 positions.
+std::vector<int> flipped_triangles(const Triangles& faces, const Points& F, const Points& R,
+                                   const FlipOptions& options = {});
+inline int count_flipped_triangles(const Triangles& faces, const Points& F, const Points& R,
+                                   const FlipOptions& options = {}) {
+  return static_cast<int>(flipped_triangles(faces, F, R, options).size());
+}
+
+// Whether the closed triangles (a0, a1, a2) and (b0, b1, b2) share a point. Exact for double
+// input (barring overflow and underflow, far outside mesh coordinates): touching counts, and
+// coplanar and degenerate (segment or point) triangles are handled. Every decision is the sign of
+// an orientation determinant, evaluated exactly wherever floating point cannot vouch for it.
+bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const Vec3& b0, const Vec3& b1,
+                         const Vec3& b2);
+
+// The pairs (i, j), i < j, sorted, of triangles that intersect (triangles_intersect) although
+// they share no vertex id; triangles sharing a vertex or an edge are never tested. Broad phase:
+// a bounding-volume hierarchy over the triangles' boxes, queried in parallel (OpenMP); the
+// result does not depend on the thread count. positions: #V by 3.
+std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces, const Points& positions);
+inline int count_self_intersections(const Triangles& faces, const Points& positions) {
+  return static_cast<int>(self_intersecting_pairs(faces, positions).size());
+}
+
+// ---- inputs ------------------------------------------------------------------------------
+
+// Throws InputError("<b_name>: ...", naming a_name too) unless `a` and `b` have the same vertex
+// count and the same faces in the same order, each with the same vertices in the same cyclic
+// order (a face may start at another of its vertices; a reversed face differs).
+void check_same_topology(const Mesh& a, const std::string& a_name, const Mesh& b, const std::string& b_name);
+
+}  // namespace mimic

@@ -1,0 +1,80 @@
+#pragma once
+// The iteration scheduler: K rounds of correspondence -> filters -> deformation.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mimic/strategy.hpp"
+
+namespace mimic {
+
+struct SchedulerOptions {
+  int iterations = 6;         // K
+  double radius = 0.0;        // D, world units; <= 0 means radius_edges * mean edge length of F
+  double radius_edges = 1.5;  // D in mean edge lengths of F, used when radius <= 0
+  double relax = 2.0;         // factor on D at k = K (the slides' relaxed last pass); 1 = none
+  // How far a constrained vertex goes toward its target point at iteration k:
+  // "linear": k/K (DESIGN.md's reading), "full": all the way every time,
+  // "slides": the slides' literal u = q + (k/K)(c - q), i.e. 1 - k/K of the way.
+  std::string step = "linear";
+};
+
+// Why a target point has no kept pair, per filter index; see TransferResult::status.
+enum : int { kKept = -1, kNoCandidate = -2 };
+
+struct IterationReport {
+  int k = 0;
+  double radius = 0.0;
+  double step = 0.0;
+  int pairs_found = 0;
+  int pairs_kept = 0;
+  std::vector<int> rejected;   // per filter, in pipeline order
+  std::vector<int> unmatched;  // target points with no candidate at all, ascending
+  double rms = 0.0;            // RMS distance from the target points to R after this iteration
+  double ms_search = 0.0, ms_filter = 0.0, ms_deform = 0.0;
+};
+
+struct TransferResult {
+  Points positions;  // R, #V by 3
+  std::vector<IterationReport> iterations;
+  // The last iteration's pairs, and for each its fate: kKept or the index of the filter that
+  // rejected it. Target points without any pair are in iterations.back().unmatched.
+  std::vector<Pair> pairs;
+  std::vector<int> status;
+  bool cancelled = false;
+};
+
+// Sees every iteration as it ends; return false to stop the run after it.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual bool on_iteration(const IterationReport& report, const Mesh& R, const Target& T,
+                            const std::vector<Pair>& pairs, const std::vector<int>& status) = 0;
+};
+
+struct Pipeline {
+  std::unique_ptr<Correspondence> correspondence;
+  std::vector<std::unique_ptr<PairFilter>> filters;
+  std::vector<std::string> filter_names;  // same length as filters, for reports
+  std::unique_ptr<Deformation> deformation;
+};
+
+class Scheduler {
+ public:
+  Scheduler(Pipeline pipeline, SchedulerOptions options);
+  // Runs the transfer of F onto T. T and the base points must already be in F's frame.
+  TransferResult run(const Mesh& F, const Target& T, const BasePoints& base,
+                     Observer* observer = nullptr);
+  const SchedulerOptions& options() const { return options_; }
+
+ private:
+  Pipeline p_;
+  SchedulerOptions options_;
+};
+
+// The radius the scheduler will use for F under `o` (world units).
+double resolve_radius(const SchedulerOptions& o, const Mesh& F);
+// Step fraction at iteration k of K for the rule `rule`; throws InputError on an unknown rule.
+double step_fraction(const std::string& rule, int k, int K);
+
+}  // namespace mimic

@@ -1,0 +1,53 @@
+#pragma once
+// The three strategy families. A strategy takes a const mesh and an iteration context and
+// returns plain data; it keeps its own scratch in members. See plugins/ for one file each.
+#include <memory>
+#include <vector>
+
+#include "mimic/base_points.hpp"
+#include "mimic/mesh.hpp"
+#include "mimic/target.hpp"
+
+namespace mimic {
+
+// What every strategy may know about the iteration it runs in.
+struct IterationContext {
+  int k = 1;             // this iteration, 1-based
+  int K = 1;             // number of iterations
+  bool relaxed = false;  // the last iteration, with the search criteria relaxed
+  double relax = 1.0;    // factor on the search criteria this iteration (1 unless relaxed)
+  double radius = 0.0;   // D for this iteration, world units, relaxation already applied
+  double step = 1.0;     // fraction of the way a constrained vertex moves this iteration
+  const BasePoints* base = nullptr;         // r'_l follow R; r_l are in R's frame
+  const PointIndex* mesh_index = nullptr;  // kd-tree over R's current vertex positions
+};
+
+class Correspondence {
+ public:
+  virtual ~Correspondence() = default;
+  // Candidate pairs between target points and vertices of R; lower Pair::error is better.
+  virtual std::vector<Pair> find(const Mesh& R, const Target& T, const IterationContext& ctx) = 0;
+};
+
+class PairFilter {
+ public:
+  virtual ~PairFilter() = default;
+  // Rejects pairs by clearing keep[i]; looks only at pairs with keep[i] set and never sets one.
+  // pairs.size() == keep.size().
+  virtual void reject(const Mesh& R, const Target& T, const IterationContext& ctx,
+                      const std::vector<Pair>& pairs, std::vector<char>& keep) = 0;
+};
+
+class Deformation {
+ public:
+  virtual ~Deformation() = default;
+  // Once per run, on the reference F: factor whatever does not change between iterations.
+  virtual void precompute(const Mesh& F) = 0;
+  // New positions for R (#V by 3). `pairs` come from the kept correspondences, `base` from the
+  // base points; each strategy weighs the two with its own parameters. With no constraints at
+  // all the result is R's current shape.
+  virtual Points solve(const Mesh& R, const std::vector<Constraint>& pairs,
+                       const std::vector<Constraint>& base, const IterationContext& ctx) = 0;
+};
+
+}  // namespace mimic

@@ -1,0 +1,31 @@
+#pragma once
+// The target T: n points q_j with unit normals, in the reference mesh's frame once aligned.
+#include <string>
+
+#include "mimic/point_index.hpp"
+
+namespace mimic {
+
+struct Target {
+  Points points;   // #n by 3, world units
+  Points normals;  // #n by 3, unit; given, from the depth grid, or estimated
+  // Optional per-point flag: 1 where the point lies on a border of the data (a hole edge or the
+  // image edge), 0 elsewhere. Empty when unknown.
+  std::vector<unsigned char> on_border;
+  std::string source;  // file it came from, for messages
+
+  int size() const { return static_cast<int>(points.rows()); }
+  // (Re)builds the kd-tree; call after points change.
+  void build_index();
+  const PointIndex& index() const { return index_; }
+
+  // Estimates normals by PCA over the k nearest points, oriented toward `viewpoint`.
+  void estimate_normals(int k = 12, const Vec3& viewpoint = Vec3::Zero());
+  // Applies x -> s R x + t to points and R to normals, and rebuilds the index.
+  void transform(double s, const Eigen::Matrix3d& R, const Vec3& t);
+
+ private:
+  PointIndex index_;
+};
+
+}  // namespace mimic

@@ -1,0 +1,110 @@
+#include "mimic/align.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "mimic/error.hpp"
+
+namespace mimic {
+
+Similarity umeyama(const Points& src, const Points& dst, bool with_scale, const Eigen::VectorXd* weights) {
+  const long n = src.rows();
+  Eigen::VectorXd w = weights ? *weights : Eigen::VectorXd::Ones(n);
+  const double W = w.sum();
+  const Vec3 ms = (src.transpose() * w) / W, md = (dst.transpose() * w) / W;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  double var = 0.0;
+  for (long i = 0; i < n; ++i) {
+    const Vec3 a = src.row(i).transpose() - ms, b = dst.row(i).transpose() - md;
+    C += w[i] * b * a.transpose();
+    var += w[i] * a.squaredNorm();
+  }
+  C /= W;
+  var /= W;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;  // no reflection
+  Similarity T;
+  T.rotation = svd.matrixU() * S * svd.matrixV().transpose();
+  T.scale = with_scale && var > 0 ? (svd.singularValues().asDiagonal() * S).trace() / var : 1.0;
+  T.translation = md - T.scale * T.rotation * ms;
+  return T;
+}
+
+namespace {
+
+Eigen::VectorXd residuals(const Similarity& T, const Points& src, const Points& dst) {
+  Eigen::VectorXd r(src.rows());
+  for (long i = 0; i < src.rows(); ++i) r[i] = (T.apply(src.row(i).transpose()) - dst.row(i).transpose()).norm();
+  return r;
+}
+
+double median(Eigen::VectorXd v) {
+  std::sort(v.data(), v.data() + v.size());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+double rms_of(const Eigen::VectorXd& r, const std::vector<char>* mask = nullptr) {
+  double s = 0;
+  int n = 0;
+  for (long i = 0; i < r.size(); ++i)
+    if (!mask || (*mask)[i]) s += r[i] * r[i], ++n;
+  return n ? std::sqrt(s / n) : 0.0;
+}
+
+}  // namespace
+
+AlignmentReport align_base_points(const Points& target, const Points& reference, const std::string& method,
+                                  double inlier_ratio) {
+  if (method != "none" && method != "rigid" && method != "similarity")
+    throw InputError("unknown alignment '" + method + "' (valid: none, rigid, similarity)");
+  AlignmentReport rep;
+  rep.method = method;
+  rep.pairs = rep.inliers = static_cast<int>(target.rows());
+  rep.rms_before = rms_of(residuals(Similarity{}, target, reference));
+  rep.rms_after = rep.rms_before;
+  if (method == "none") return rep;
+  const bool scale = method == "similarity";
+  const long n = target.rows();
+  if (n < 3) throw InputError("alignment needs at least 3 base points");
+
+  // RANSAC over triples; the score is the median residual (LMedS), which needs no threshold.
+  Similarity best = umeyama(target, reference, scale);
+  double best_med = median(residuals(best, target, reference));
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<long> pick(0, n - 1);
+  const int trials = n > 3 ? 200 : 0;
+  for (int t = 0; t < trials; ++t) {
+    long a = pick(rng), b = pick(rng), c = pick(rng);
+    if (a == b || b == c || a == c) continue;
+    Points s(3, 3), d(3, 3);
+    s << target.row(a), target.row(b), target.row(c);
+    d << reference.row(a), reference.row(b), reference.row(c);
+    const Vec3 u = (s.row(1) - s.row(0)).transpose(), v = (s.row(2) - s.row(0)).transpose();
+    if (u.cross(v).norm() < 1e-9 * u.squaredNorm()) continue;
+    const Similarity T = umeyama(s, d, scale);
+    const double med = median(residuals(T, target, reference));
+    if (med < best_med) best_med = med, best = T;
+  }
+  // Trimmed refit: pairs within inlier_ratio times the median (plus a floor for exact data).
+  std::vector<char> in(n, 0);
+  for (int round = 0; round < 3; ++round) {
+    const Eigen::VectorXd r = residuals(best, target, reference);
+    const double cut = inlier_ratio * std::max(median(r), 1e-12);
+    int count = 0;
+    for (long i = 0; i < n; ++i) count += in[i] = r[i] <= cut;
+    if (count < 3) break;
+    Eigen::VectorXd w(n);
+    for (long i = 0; i < n; ++i) w[i] = in[i] ? 1.0 : 0.0;
+    best = umeyama(target, reference, scale, &w);
+    rep.inliers = count;
+  }
+  rep.transform = best;
+  const Eigen::VectorXd r = residuals(best, target, reference);
+  rep.rms_after = rms_of(r, &in);
+  return rep;
+}
+
+}  // namespace mimic

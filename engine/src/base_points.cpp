@@ -1,0 +1,58 @@
+#include "mimic/base_points.hpp"
+
+#include <cmath>
+
+#include "mimic/error.hpp"
+
+namespace mimic {
+
+bool BasePoints::usable(int l) const {
+  return l >= 0 && l < size() && target.row(l).allFinite() && ref_anchor.row(l).allFinite();
+}
+
+std::vector<int> BasePoints::usable_ids() const {
+  std::vector<int> ids;
+  for (int l = 0; l < size(); ++l)
+    if (usable(l)) ids.push_back(l);
+  return ids;
+}
+
+Vec3 BasePoints::ref_position(const Mesh& R, int l) const {
+  return ref_vertex[l] >= 0 ? R.position(ref_vertex[l]) : Vec3(ref_anchor.row(l).transpose());
+}
+
+void BasePoints::validate(const std::string& ref_file, const std::string& target_file,
+                          std::vector<std::string>* warnings) const {
+  if (target.rows() != size())
+    throw InputError(ref_file + " and " + target_file + ": base point counts differ (" +
+                     std::to_string(size()) + " on the reference, " +
+                     std::to_string(target.rows()) + " on the target); they are matched by order");
+  const auto ids = usable_ids();
+  if (warnings)
+    for (int l = 0; l < size(); ++l)
+      if (!usable(l))
+        warnings->push_back(target_file + ": base point " + std::to_string(l) +
+                            (names.size() > size_t(l) && !names[l].empty() ? " (" + names[l] + ")" : "") +
+                            " is missing; skipped");
+  if (ids.size() < 3)
+    throw InputError(target_file + ": only " + std::to_string(ids.size()) +
+                     " usable base points; at least 3 non-collinear ones are needed");
+  // Non-collinear on both sides: some triple must span a triangle of real area.
+  auto spans = [&](const Points& P) {
+    const Vec3 a = P.row(ids[0]).transpose();
+    Vec3 b = a;
+    double far = 0;
+    for (int l : ids)
+      if ((P.row(l).transpose() - a).norm() > far) far = (P.row(l).transpose() - a).norm(), b = P.row(l).transpose();
+    if (far <= 0) return false;
+    for (int l : ids) {
+      const Vec3 c = P.row(l).transpose();
+      if ((b - a).cross(c - a).norm() > 1e-6 * far * far) return true;
+    }
+    return false;
+  };
+  if (!spans(target)) input_error(target_file, "the usable base points are collinear");
+  if (!spans(ref_anchor)) input_error(ref_file, "the usable base points are collinear");
+}
+
+}  // namespace mimic

@@ -1,0 +1,378 @@
+// MeshIO must come before any mesh type (OpenMesh registers its readers and writers here).
+#include <OpenMesh/Core/IO/MeshIO.hh>
+// clang-format off
+#include "mimic/io.hpp"
+// clang-format on
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "mimic/error.hpp"
+
+namespace mimic {
+
+std::string extension(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string e = path.substr(dot);
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+namespace {
+
+// OpenMesh chats on stdout/stderr ("[OBJWriter] : write file"); mimic reports problems itself.
+void quiet_openmesh() {
+  static const bool once = [] {
+    omlog().disable();
+    omout().disable();
+    omerr().disable();
+    return true;
+  }();
+  (void)once;
+}
+
+bool file_exists(const std::string& path) {
+  std::ifstream f(path);
+  return f.good();
+}
+
+void require_file(const std::string& path) {
+  if (path.empty()) throw InputError("no file name given");
+  if (!file_exists(path)) input_error(path, "cannot open file (missing or unreadable)");
+}
+
+Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
+  require_file(path);
+  const std::string ext = extension(path);
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl" && ext != ".om")
+    input_error(path, "unsupported mesh format '" + ext + "' (use .obj, .ply, .off, .stl or .om)");
+  quiet_openmesh();
+  TriMesh m;
+  OpenMesh::IO::Options opt;
+  if (!OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
+  if (m.n_vertices() == 0) input_error(path, "the mesh has no vertices");
+  if (!allow_no_faces && m.n_faces() == 0) input_error(path, "the mesh has no triangles");
+  for (auto vh : m.vertices()) {
+    const auto& p = m.point(vh);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      input_error(path, "vertex " + std::to_string(vh.idx()) + " has a non-finite coordinate");
+  }
+  return Mesh(std::move(m));
+}
+
+// ---- PLY point clouds ---------------------------------------------------------------------
+
+struct PlyProperty {
+  std::string name, type, count_type;  // count_type set for list properties
+};
+struct PlyElement {
+  std::string name;
+  long count = 0;
+  std::vector<PlyProperty> props;
+};
+
+int ply_size(const std::string& path, const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  input_error(path, "unknown PLY property type '" + t + "'");
+}
+
+double ply_value(const std::string& t, const char* p) {
+  auto get = [p](auto v) { std::memcpy(&v, p, sizeof v); return static_cast<double>(v); };
+  if (t == "char" || t == "int8") return get(int8_t{});
+  if (t == "uchar" || t == "uint8") return get(uint8_t{});
+  if (t == "short" || t == "int16") return get(int16_t{});
+  if (t == "ushort" || t == "uint16") return get(uint16_t{});
+  if (t == "int" || t == "int32") return get(int32_t{});
+  if (t == "uint" || t == "uint32") return get(uint32_t{});
+  if (t == "float" || t == "float32") return get(float{});
+  return get(double{});
+}
+
+// Returns false if the PLY holds faces (so it should be read as a mesh).
+bool read_ply_cloud(const std::string& path, Target& T) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("ply", 0) != 0) input_error(path, "not a PLY file (no 'ply' magic)");
+  std::string format;
+  std::vector<PlyElement> elements;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "format") ls >> format;
+    else if (word == "element") {
+      PlyElement e;
+      ls >> e.name >> e.count;
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) input_error(path, "PLY property before any element");
+      PlyProperty p;
+      ls >> p.type;
+      if (p.type == "list") ls >> p.count_type >> p.type;
+      ls >> p.name;
+      elements.back().props.push_back(p);
+    } else if (word == "end_header") break;
+  }
+  if (!in) input_error(path, "PLY header has no end_header");
+  if (format != "ascii" && format != "binary_little_endian")
+    input_error(path, "PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
+  for (const auto& e : elements)
+    if (e.name == "face" && e.count > 0) return false;
+  const bool ascii = format == "ascii";
+  for (const auto& e : elements) {
+    if (e.name != "vertex") {
+      // Elements before the vertices must be skipped; only fixed-size ones can be.
+      for (const auto& p : e.props)
+        if (!p.count_type.empty()) input_error(path, "PLY list element before 'vertex' is not supported");
+      if (ascii)
+        for (long i = 0; i < e.count; ++i) std::getline(in, line);
+      else {
+        long bytes = 0;
+        for (const auto& p : e.props) bytes += ply_size(path, p.type);
+        in.ignore(bytes * e.count);
+      }
+      continue;
+    }
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1;
+    for (size_t k = 0; k < e.props.size(); ++k) {
+      const auto& n = e.props[k].name;
+      if (!e.props[k].count_type.empty()) input_error(path, "PLY vertex list properties are not supported");
+      if (n == "x") ix = int(k);
+      if (n == "y") iy = int(k);
+      if (n == "z") iz = int(k);
+      if (n == "nx") inx = int(k);
+      if (n == "ny") iny = int(k);
+      if (n == "nz") inz = int(k);
+    }
+    if (ix < 0 || iy < 0 || iz < 0) input_error(path, "PLY vertices lack x, y or z");
+    const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
+    T.points.resize(e.count, 3);
+    if (normals) T.normals.resize(e.count, 3);
+    std::vector<double> vals(e.props.size());
+    std::vector<int> offset(e.props.size());
+    int stride = 0;
+    for (size_t k = 0; k < e.props.size(); ++k) offset[k] = stride, stride += ply_size(path, e.props[k].type);
+    std::vector<char> buf(stride);
+    for (long i = 0; i < e.count; ++i) {
+      if (ascii) {
+        for (auto& v : vals) in >> v;
+      } else {
+        in.read(buf.data(), stride);
+        for (size_t k = 0; k < vals.size(); ++k) vals[k] = ply_value(e.props[k].type, buf.data() + offset[k]);
+      }
+      if (!in) input_error(path, "PLY ends after " + std::to_string(i) + " of " + std::to_string(e.count) + " vertices");
+      T.points.row(i) << vals[ix], vals[iy], vals[iz];
+      if (normals) T.normals.row(i) = Vec3(vals[inx], vals[iny], vals[inz]).normalized().transpose();
+    }
+    return true;
+  }
+  input_error(path, "PLY has no vertex element");
+}
+
+void read_xyz_cloud(const std::string& path, Target& T) {
+  std::ifstream in(path);
+  std::vector<double> p, n;
+  std::string line;
+  int lineno = 0, cols = -1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    std::istringstream ls(line);
+    std::vector<double> v;
+    double x;
+    while (ls >> x) v.push_back(x);
+    if (v.empty()) continue;
+    if (v.size() != 3 && v.size() != 6)
+      input_error(path, "line " + std::to_string(lineno) + ": expected 'x y z' or 'x y z nx ny nz'");
+    if (cols < 0) cols = int(v.size());
+    if (int(v.size()) != cols) input_error(path, "line " + std::to_string(lineno) + ": column count changes");
+    p.insert(p.end(), v.begin(), v.begin() + 3);
+    if (cols == 6) n.insert(n.end(), v.begin() + 3, v.end());
+  }
+  T.points = Eigen::Map<Points>(p.data(), long(p.size() / 3), 3);
+  if (cols == 6) {
+    T.normals = Eigen::Map<Points>(n.data(), long(n.size() / 3), 3);
+    T.normals.rowwise().normalize();
+  }
+}
+
+}  // namespace
+
+Mesh read_mesh(const std::string& path) { return load_openmesh(path, false); }
+
+Target read_target(const std::string& path) {
+  require_file(path);
+  Target T;
+  T.source = path;
+  const std::string ext = extension(path);
+  bool cloud = false;
+  if (ext == ".ply") cloud = read_ply_cloud(path, T);
+  else if (ext == ".xyz" || ext == ".txt" || ext == ".pts") {
+    read_xyz_cloud(path, T);
+    cloud = true;
+  }
+  if (!cloud) {
+    const Mesh m = load_openmesh(path, true);
+    T.points = m.positions();
+    if (m.n_faces() > 0) {
+      T.normals.resize(m.n_vertices(), 3);
+      for (int v = 0; v < m.n_vertices(); ++v) T.normals.row(v) = m.normal(v).transpose();
+    }
+  }
+  if (T.size() == 0) input_error(path, "the target has no points");
+  for (int j = 0; j < T.size(); ++j)
+    if (!T.points.row(j).allFinite()) input_error(path, "point " + std::to_string(j) + " has a non-finite coordinate");
+  T.build_index();
+  if (T.normals.rows() != T.points.rows() || !T.normals.allFinite()) T.estimate_normals();
+  return T;
+}
+
+namespace {
+
+std::vector<std::vector<std::string>> read_rows(const std::string& path) {
+  require_file(path);
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    std::istringstream ls(line);
+    std::vector<std::string> tok;
+    std::string t;
+    while (ls >> t) tok.push_back(t);
+    if (!tok.empty()) rows.push_back(tok);
+  }
+  if (rows.empty()) input_error(path, "no base points in the file");
+  return rows;
+}
+
+double number(const std::string& path, size_t row, const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0')
+    input_error(path, "base point " + std::to_string(row) + ": '" + s + "' is not a number");
+  return v;
+}
+
+}  // namespace
+
+void read_reference_base(const std::string& path, const Mesh& F, BasePoints& out) {
+  const auto rows = read_rows(path);
+  const int L = static_cast<int>(rows.size());
+  out.ref_vertex.assign(L, -1);
+  out.ref_anchor.resize(L, 3);
+  out.names.assign(L, "");
+  const Points P = F.positions();
+  const PointIndex index(P);
+  const double diag = (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
+  for (int l = 0; l < L; ++l) {
+    const auto& r = rows[l];
+    if (r.size() == 6 || r.size() == 1) {
+      const double v = number(path, l, r.size() == 6 ? r[2] : r[0]);
+      if (v != std::floor(v) || v < 0 || v >= F.n_vertices())
+        input_error(path, "base point " + std::to_string(l) + ": vertex id " + (r.size() == 6 ? r[2] : r[0]) +
+                              " is not a vertex of the reference (it has " + std::to_string(F.n_vertices()) + ")");
+      out.ref_vertex[l] = static_cast<int>(v);
+      if (r.size() == 6) out.names[l] = r[1];
+      out.ref_anchor.row(l) = P.row(out.ref_vertex[l]);
+    } else if (r.size() == 3) {
+      const Vec3 x(number(path, l, r[0]), number(path, l, r[1]), number(path, l, r[2]));
+      out.ref_anchor.row(l) = x.transpose();
+      if (!x.allFinite()) continue;
+      double d = 0;
+      const int v = index.nearest(x, 1e-6 * diag, &d);
+      if (v >= 0) out.ref_vertex[l] = v, out.ref_anchor.row(l) = P.row(v);
+    } else {
+      input_error(path, "base point " + std::to_string(l) +
+                            ": expected 'i name vertex x y z', 'x y z' or a vertex id");
+    }
+  }
+}
+
+void read_target_base(const std::string& path, BasePoints& out, Eigen::MatrixX2d* pixels) {
+  const auto rows = read_rows(path);
+  const int L = static_cast<int>(rows.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.target.setConstant(L, 3, nan);
+  if (pixels) pixels->setConstant(L, 2, nan);
+  for (int l = 0; l < L; ++l) {
+    const auto& r = rows[l];
+    if (r.size() == 7) {
+      const bool visible = number(path, l, r[3]) != 0;
+      if (visible)
+        out.target.row(l) << number(path, l, r[4]), number(path, l, r[5]), number(path, l, r[6]);
+      if (out.names.size() == size_t(L) && out.names[l].empty()) out.names[l] = r[1];
+    } else if (r.size() == 3) {
+      out.target.row(l) << number(path, l, r[0]), number(path, l, r[1]), number(path, l, r[2]);
+    } else if (r.size() == 2 && pixels) {
+      pixels->row(l) << number(path, l, r[0]), number(path, l, r[1]);
+    } else {
+      input_error(path, "base point " + std::to_string(l) + ": expected 'i name vertex visible x y z'" +
+                            std::string(pixels ? ", 'x y z' or a pixel 'u v'" : " or 'x y z'"));
+    }
+  }
+}
+
+// ---- all-or-nothing output ---------------------------------------------------------------
+
+namespace {
+std::string temp_name(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  if (!dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) input_error(path, "cannot create the folder " + dir + ": " + ec.message());
+  }
+  return dir + ".tmp-" + base;  // keeps the extension, which OpenMesh picks the format from
+}
+}  // namespace
+
+OutputBatch::~OutputBatch() {
+  if (!committed_)
+    for (const auto& f : files_) std::remove(f.first.c_str());
+}
+
+void OutputBatch::mesh(const std::string& path, const Mesh& topology, const Points& positions) {
+  const std::string ext = extension(path);
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl" && ext != ".om")
+    input_error(path, "unsupported output mesh format '" + ext + "' (use .obj, .ply, .off, .stl or .om)");
+  quiet_openmesh();
+  TriMesh m = topology.openmesh();
+  for (auto vh : m.vertices())
+    m.set_point(vh, OpenMesh::Vec3d(positions(vh.idx(), 0), positions(vh.idx(), 1), positions(vh.idx(), 2)));
+  const std::string tmp = temp_name(path);
+  files_.emplace_back(tmp, path);
+  OpenMesh::IO::Options opt;
+  if (ext == ".ply" || ext == ".om") opt += OpenMesh::IO::Options::Binary;
+  if (!OpenMesh::IO::write_mesh(m, tmp, opt, 10)) input_error(path, "cannot write the mesh");
+}
+
+void OutputBatch::text(const std::string& path, const std::string& content) {
+  const std::string tmp = temp_name(path);
+  files_.emplace_back(tmp, path);
+  std::ofstream out(tmp, std::ios::binary);
+  out << content;
+  if (!out) input_error(path, "cannot write the file");
+}
+
+void OutputBatch::commit() {
+  for (const auto& [tmp, path] : files_)
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) input_error(path, "cannot move the finished file into place");
+  committed_ = true;
+}
+
+}  // namespace mimic

@@ -1,0 +1,206 @@
+#include "mimic/job.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "mimic/error.hpp"
+
+namespace mimic {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+std::string stem(const std::string& path) {
+  const std::string ext = extension(path);
+  return ext.empty() ? path : path.substr(0, path.size() - ext.size());
+}
+}  // namespace
+
+PipelineSpec PipelineSpec::parse(const std::string& text) {
+  std::vector<std::string> parts;
+  size_t pos = 0;
+  while (true) {
+    const auto plus = text.find('+', pos);
+    parts.push_back(text.substr(pos, plus == std::string::npos ? std::string::npos : plus - pos));
+    if (plus == std::string::npos) break;
+    pos = plus + 1;
+  }
+  if (parts.size() < 2)
+    throw InputError("pipeline '" + text + "' needs at least a correspondence and a deformation: corr+[filter+...]+deform");
+  PipelineSpec p;
+  p.correspondence = StrategySpec::parse(parts.front());
+  p.deformation = StrategySpec::parse(parts.back());
+  p.filters.clear();
+  for (size_t i = 1; i + 1 < parts.size(); ++i) p.filters.push_back(StrategySpec::parse(parts[i]));
+  return p;
+}
+
+std::string PipelineSpec::str() const {
+  std::string s = correspondence.str();
+  for (const auto& f : filters) s += "+" + f.str();
+  return s + "+" + deformation.str();
+}
+
+Inputs load_inputs(const JobOptions& opt) {
+  const auto t0 = Clock::now();
+  Inputs in;
+  in.F = read_mesh(opt.reference);
+  const bool depth = extension(opt.target) == ".png";
+  DepthImage image;
+  Camera cam;
+  if (depth || !opt.camera.empty()) {
+    if (opt.camera.empty()) input_error(opt.target, "a depth image needs --camera camera.json");
+    cam = read_camera(opt.camera);
+  }
+  if (depth) {
+    image = read_depth_png(opt.target);
+    in.T = depth_to_target(image, cam, opt.depth, opt.target);
+  } else {
+    in.T = read_target(opt.target);
+  }
+  read_reference_base(opt.base_reference, in.F, in.base);
+  Eigen::MatrixX2d pixels;
+  read_target_base(opt.base_target, in.base, depth ? &pixels : nullptr);
+  if (depth)
+    for (int l = 0; l < pixels.rows(); ++l) {
+      if (!pixels.row(l).allFinite()) continue;
+      const double u = pixels(l, 0), v = pixels(l, 1);
+      if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5)
+        input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
+                                         std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
+                                         std::to_string(cam.height) + " image");
+      if (l < in.base.target.rows()) in.base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
+    }
+  for (int l = 0; l < in.base.size(); ++l)
+    if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
+      in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +
+                            " is not on a vertex; it is a fixed anchor and is not constrained");
+  in.base.validate(opt.base_reference, opt.base_target, &in.warnings);
+  in.ms_load = ms_since(t0);
+
+  const auto t1 = Clock::now();
+  const auto ids = in.base.usable_ids();
+  Points src(ids.size(), 3), dst(ids.size(), 3);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    src.row(i) = in.base.target.row(ids[i]);
+    dst.row(i) = in.base.ref_anchor.row(ids[i]);
+  }
+  in.alignment = align_base_points(src, dst, opt.align);
+  const Similarity& S = in.alignment.transform;
+  if (opt.align != "none") {
+    in.T.transform(S.scale, S.rotation, S.translation);
+    for (int l = 0; l < in.base.size(); ++l)
+      if (in.base.target.row(l).allFinite()) in.base.target.row(l) = S.apply(in.base.target.row(l).transpose()).transpose();
+  }
+  if (in.alignment.inliers < in.alignment.pairs)
+    in.warnings.push_back(opt.base_target + ": alignment treated " +
+                          std::to_string(in.alignment.pairs - in.alignment.inliers) + " base point(s) as outliers");
+  in.ms_align = ms_since(t1);
+  return in;
+}
+
+Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec) {
+  Pipeline p;
+  p.correspondence = registry.correspondence.create(spec.correspondence);
+  for (const auto& f : spec.filters) {
+    p.filters.push_back(registry.filter.create(f));
+    p.filter_names.push_back(f.name);
+  }
+  p.deformation = registry.deformation.create(spec.deformation);
+  return p;
+}
+
+std::string format_ranges(const std::vector<int>& ids) {
+  std::string s;
+  for (size_t i = 0; i < ids.size();) {
+    size_t j = i;
+    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
+    s += (s.empty() ? "" : ", ") + std::to_string(ids[i]) + (j > i ? "-" + std::to_string(ids[j]) : "");
+    i = j + 1;
+  }
+  return s.empty() ? "none" : s;
+}
+
+void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
+                 const TransferResult& result, double ms_total) {
+  batch.mesh(out, in.F, result.positions);
+  const std::string base = stem(out);
+  std::vector<std::string> fnames;
+  for (const auto& f : opt.pipeline.filters) fnames.push_back(f.name);
+
+  std::ostringstream corr;
+  corr << std::setprecision(9) << "target,vertex,error,rejected_by\n";
+  std::vector<char> listed(in.T.size(), 0);
+  for (size_t i = 0; i < result.pairs.size(); ++i) {
+    const Pair& p = result.pairs[i];
+    listed[p.target] = 1;
+    corr << p.target << ',' << p.vertex << ',' << p.error << ','
+         << (result.status[i] == kKept ? "" : fnames[result.status[i]]) << '\n';
+  }
+  for (int j = 0; j < in.T.size(); ++j)
+    if (!listed[j]) corr << j << ",-1,,no_candidate\n";
+  batch.text(base + ".correspondence.csv", corr.str());
+
+  std::ostringstream disp;
+  disp << std::setprecision(9) << "vertex,dx,dy,dz\n";
+  const Points P0 = in.F.positions();
+  for (int v = 0; v < in.F.n_vertices(); ++v) {
+    const Vec3 d = (result.positions.row(v) - P0.row(v)).transpose();
+    disp << v << ',' << d.x() << ',' << d.y() << ',' << d.z() << '\n';
+  }
+  batch.text(base + ".displacement.csv", disp.str());
+
+  using nlohmann::json;
+  json j;
+  j["inputs"] = {{"reference", opt.reference}, {"target", opt.target}, {"camera", opt.camera},
+                 {"base_reference", opt.base_reference}, {"base_target", opt.base_target},
+                 {"vertices", in.F.n_vertices()}, {"target_points", in.T.size()},
+                 {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
+  j["pipeline"] = opt.pipeline.str();
+  j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
+                   {"relax", opt.schedule.relax}, {"step", opt.schedule.step}};
+  const Similarity& S = in.alignment.transform;
+  j["alignment"] = {{"method", in.alignment.method},
+                    {"scale", S.scale},
+                    {"rotation", {{S.rotation(0, 0), S.rotation(0, 1), S.rotation(0, 2)},
+                                  {S.rotation(1, 0), S.rotation(1, 1), S.rotation(1, 2)},
+                                  {S.rotation(2, 0), S.rotation(2, 1), S.rotation(2, 2)}}},
+                    {"translation", {S.translation.x(), S.translation.y(), S.translation.z()}},
+                    {"pairs", in.alignment.pairs}, {"inliers", in.alignment.inliers},
+                    {"rms_before", in.alignment.rms_before}, {"rms_after", in.alignment.rms_after}};
+  j["warnings"] = in.warnings;
+  json iters = json::array();
+  double search = 0, filter = 0, deform = 0;
+  for (const auto& r : result.iterations) {
+    json rej = json::object();
+    for (size_t f = 0; f < r.rejected.size(); ++f) rej[fnames[f]] = r.rejected[f];
+    iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},
+                     {"pairs_kept", r.pairs_kept}, {"rejected", rej}, {"unmatched_count", r.unmatched.size()},
+                     {"unmatched", r.unmatched}, {"rms", r.rms},
+                     {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform}}}});
+    search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform;
+  }
+  j["iterations"] = iters;
+  const Points& R = result.positions;
+  double max_disp = 0, mean_disp = 0;
+  for (int v = 0; v < R.rows(); ++v) {
+    const double d = (R.row(v) - P0.row(v)).norm();
+    max_disp = std::max(max_disp, d);
+    mean_disp += d / R.rows();
+  }
+  j["totals"] = {{"iterations", result.iterations.size()},
+                 {"cancelled", result.cancelled},
+                 {"final_rms", result.iterations.empty() ? 0.0 : result.iterations.back().rms},
+                 {"mean_displacement", mean_disp},
+                 {"max_displacement", max_disp},
+                 {"ms", {{"load", in.ms_load}, {"align", in.ms_align}, {"search", search},
+                         {"filter", filter}, {"deform", deform}, {"total", ms_total}}}};
+  batch.text(base + ".report.json", j.dump(1) + "\n");
+}
+
+}  // namespace mimic

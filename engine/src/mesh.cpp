@@ -1,0 +1,106 @@
+#include "mimic/mesh.hpp"
+
+#include <limits>
+
+namespace mimic {
+
+namespace {
+inline Vec3 to_eigen(const OpenMesh::Vec3d& p) { return Vec3(p[0], p[1], p[2]); }
+}  // namespace
+
+Mesh::Mesh() { add_properties(); }
+
+Mesh::Mesh(TriMesh mesh) : m_(std::move(mesh)) {
+  add_properties();
+  for (auto vh : m_.vertices()) m_.property(rest_, vh) = m_.point(vh);
+  m_.update_normals();
+}
+
+// OpenMesh copies properties with the mesh, but the handles must be looked up again by name.
+Mesh::Mesh(const Mesh& other) : m_(other.m_) { add_properties(); }
+
+Mesh& Mesh::operator=(const Mesh& other) {
+  if (this != &other) {
+    m_ = other.m_;
+    add_properties();
+  }
+  return *this;
+}
+
+void Mesh::add_properties() {
+  auto get_or_add = [this](auto& h, const char* name, auto init) {
+    if (!m_.get_property_handle(h, name)) {
+      m_.add_property(h, name);
+      for (auto vh : m_.vertices()) m_.property(h, vh) = init;
+    }
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  get_or_add(rest_, "mimic:rest", OpenMesh::Vec3d(0, 0, 0));
+  get_or_add(target_, "mimic:constraint_target", OpenMesh::Vec3d(nan, nan, nan));
+  get_or_add(weight_, "mimic:constraint_weight", 0.0);
+  get_or_add(base_, "mimic:base_id", -1);
+}
+
+Vec3 Mesh::position(int v) const { return to_eigen(m_.point(m_.vertex_handle(v))); }
+Vec3 Mesh::rest(int v) const { return to_eigen(m_.property(rest_, m_.vertex_handle(v))); }
+Vec3 Mesh::normal(int v) const { return to_eigen(m_.normal(m_.vertex_handle(v))); }
+bool Mesh::is_boundary(int v) const { return m_.is_boundary(m_.vertex_handle(v)); }
+
+Points Mesh::positions() const {
+  Points p(n_vertices(), 3);
+  for (auto vh : m_.vertices()) p.row(vh.idx()) = to_eigen(m_.point(vh)).transpose();
+  return p;
+}
+
+Points Mesh::rest_positions() const {
+  Points p(n_vertices(), 3);
+  for (auto vh : m_.vertices()) p.row(vh.idx()) = to_eigen(m_.property(rest_, vh)).transpose();
+  return p;
+}
+
+void Mesh::set_positions(const Points& p) {
+  for (auto vh : m_.vertices()) {
+    const int i = vh.idx();
+    m_.set_point(vh, OpenMesh::Vec3d(p(i, 0), p(i, 1), p(i, 2)));
+  }
+  m_.update_normals();
+}
+
+Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> Mesh::faces() const {
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> f(n_faces(), 3);
+  for (auto fh : m_.faces()) {
+    int c = 0;
+    for (auto vh : fh.vertices()) f(fh.idx(), c++) = vh.idx();
+  }
+  return f;
+}
+
+Vec3 Mesh::constraint_target(int v) const {
+  return to_eigen(m_.property(target_, m_.vertex_handle(v)));
+}
+double Mesh::constraint_weight(int v) const { return m_.property(weight_, m_.vertex_handle(v)); }
+
+void Mesh::set_constraint(int v, const Vec3& t, double w) {
+  auto vh = m_.vertex_handle(v);
+  m_.property(target_, vh) = OpenMesh::Vec3d(t.x(), t.y(), t.z());
+  m_.property(weight_, vh) = w;
+}
+
+void Mesh::clear_constraints() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (auto vh : m_.vertices()) {
+    m_.property(target_, vh) = OpenMesh::Vec3d(nan, nan, nan);
+    m_.property(weight_, vh) = 0.0;
+  }
+}
+
+int Mesh::base_id(int v) const { return m_.property(base_, m_.vertex_handle(v)); }
+void Mesh::set_base_id(int v, int l) { m_.property(base_, m_.vertex_handle(v)) = l; }
+
+double Mesh::mean_edge_length() const {
+  double sum = 0.0;
+  for (auto eh : m_.edges()) sum += m_.calc_edge_length(eh);
+  return m_.n_edges() ? sum / static_cast<double>(m_.n_edges()) : 0.0;
+}
+
+}  // namespace mimic

@@ -1,0 +1,142 @@
+#include "mimic/scheduler.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "mimic/error.hpp"
+#include "mimic/surface_distance.hpp"
+
+namespace mimic {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
+  return o.radius > 0 ? o.radius : o.radius_edges * F.mean_edge_length();
+}
+
+double step_fraction(const std::string& rule, int k, int K) {
+  const double t = static_cast<double>(k) / static_cast<double>(K);
+  if (rule == "linear") return t;
+  if (rule == "full") return 1.0;
+  if (rule == "slides") return 1.0 - t;
+  throw InputError("unknown step rule '" + rule + "' (valid: linear, full, slides)");
+}
+
+Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
+    : p_(std::move(pipeline)), options_(std::move(options)) {
+  if (!p_.correspondence || !p_.deformation) throw std::logic_error("pipeline needs a correspondence and a deformation");
+  if (p_.filter_names.size() != p_.filters.size()) throw std::logic_error("one name per filter");
+  if (options_.iterations < 1) throw InputError("--iterations must be at least 1");
+  if (!(options_.relax > 0)) throw InputError("--relax must be positive");
+  step_fraction(options_.step, 1, 1);  // validates the rule up front
+}
+
+TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer) {
+  const int K = options_.iterations;
+  const double D = resolve_radius(options_, F);
+  if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
+
+  Mesh R = F;
+  for (int v = 0; v < R.n_vertices(); ++v) R.set_base_id(v, -1);
+  for (int l = 0; l < base.size(); ++l)
+    if (base.ref_vertex[l] >= 0) R.set_base_id(base.ref_vertex[l], l);
+  p_.deformation->precompute(F);
+
+  TransferResult result;
+  const int nf = static_cast<int>(p_.filters.size());
+  for (int k = 1; k <= K; ++k) {
+    IterationContext ctx;
+    ctx.k = k;
+    ctx.K = K;
+    ctx.relaxed = (k == K) && options_.relax != 1.0;
+    ctx.relax = ctx.relaxed ? options_.relax : 1.0;
+    ctx.radius = D * ctx.relax;
+    ctx.step = step_fraction(options_.step, k, K);
+    ctx.base = &base;
+    const Points P = R.positions();
+    const PointIndex mesh_index(P);
+    ctx.mesh_index = &mesh_index;
+
+    IterationReport rep;
+    rep.k = k;
+    rep.radius = ctx.radius;
+    rep.step = ctx.step;
+
+    auto t0 = Clock::now();
+    std::vector<Pair> pairs = p_.correspondence->find(R, T, ctx);
+    for (const Pair& pr : pairs)
+      if (pr.target < 0 || pr.target >= T.size() || pr.vertex < 0 || pr.vertex >= R.n_vertices())
+        throw std::logic_error("correspondence strategy returned an index out of range");
+    rep.ms_search = ms_since(t0);
+
+    t0 = Clock::now();
+    std::vector<char> keep(pairs.size(), 1);
+    std::vector<int> status(pairs.size(), kKept);
+    rep.rejected.assign(nf, 0);
+    for (int f = 0; f < nf; ++f) {
+      const std::vector<char> before = keep;
+      p_.filters[f]->reject(R, T, ctx, pairs, keep);
+      for (size_t i = 0; i < pairs.size(); ++i)
+        if (before[i] && !keep[i]) status[i] = f, ++rep.rejected[f];
+        else keep[i] = before[i];  // a filter may only reject
+    }
+    rep.ms_filter = ms_since(t0);
+
+    t0 = Clock::now();
+    // Each vertex goes a fraction `step` of the way to the mean of its kept targets.
+    std::vector<Vec3> goal_sum(R.n_vertices(), Vec3::Zero());
+    std::vector<int> goal_n(R.n_vertices(), 0);
+    for (size_t i = 0; i < pairs.size(); ++i)
+      if (keep[i]) {
+        goal_sum[pairs[i].vertex] += T.points.row(pairs[i].target).transpose();
+        ++goal_n[pairs[i].vertex];
+        ++rep.pairs_kept;
+      }
+    rep.pairs_found = static_cast<int>(pairs.size());
+    std::vector<Constraint> pc, bc;
+    R.clear_constraints();
+    for (int v = 0; v < R.n_vertices(); ++v)
+      if (goal_n[v]) {
+        const Vec3 p = P.row(v).transpose();
+        const Vec3 q = goal_sum[v] / goal_n[v];
+        pc.push_back({v, p + ctx.step * (q - p), 1.0});
+        R.set_constraint(v, pc.back().position, 1.0);
+      }
+    for (int l : base.usable_ids())
+      if (const int v = base.ref_vertex[l]; v >= 0) {
+        const Vec3 p = P.row(v).transpose();
+        bc.push_back({v, p + ctx.step * (Vec3(base.target.row(l).transpose()) - p), 1.0});
+      }
+    Points next = p_.deformation->solve(R, pc, bc, ctx);
+    if (next.rows() != R.n_vertices() || !next.allFinite())
+      throw std::runtime_error("deformation produced " +
+                               std::string(next.rows() != R.n_vertices() ? "a wrong vertex count" : "non-finite positions") +
+                               " at iteration " + std::to_string(k));
+    R.set_positions(next);
+    rep.ms_deform = ms_since(t0);
+
+    std::vector<char> has_pair(T.size(), 0);
+    for (const Pair& pr : pairs) has_pair[pr.target] = 1;
+    for (int j = 0; j < T.size(); ++j)
+      if (!has_pair[j]) rep.unmatched.push_back(j);
+    rep.rms = SurfaceDistance(R, next).rms(T.points);
+
+    result.iterations.push_back(rep);
+    result.pairs = std::move(pairs);
+    result.status = std::move(status);
+    if (observer && !observer->on_iteration(rep, R, T, result.pairs, result.status)) {
+      result.cancelled = true;
+      break;
+    }
+  }
+  result.positions = R.positions();
+  return result;
+}
+
+}  // namespace mimic

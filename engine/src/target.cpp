@@ -1,0 +1,44 @@
+#include "mimic/target.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace mimic {
+
+void Target::build_index() { index_ = PointIndex(points); }
+
+void Target::estimate_normals(int k, const Vec3& viewpoint) {
+  if (index_.size() != size()) build_index();
+  normals.resize(size(), 3);
+#pragma omp parallel
+  {
+    std::vector<int> ids;
+    std::vector<double> d;
+#pragma omp for schedule(static)
+    for (int j = 0; j < size(); ++j) {
+      const Vec3 q = points.row(j).transpose();
+      index_.knn(q, k, ids, d);
+      Vec3 mean = Vec3::Zero();
+      for (int i : ids) mean += points.row(i).transpose();
+      mean /= static_cast<double>(ids.size());
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (int i : ids) {
+        const Vec3 e = points.row(i).transpose() - mean;
+        C += e * e.transpose();
+      }
+      Vec3 n = Vec3::UnitZ();
+      if (ids.size() >= 3) n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0);
+      if (n.dot(viewpoint - q) < 0) n = -n;
+      normals.row(j) = n.normalized().transpose();
+    }
+  }
+}
+
+void Target::transform(double s, const Eigen::Matrix3d& R, const Vec3& t) {
+  for (int j = 0; j < size(); ++j) {
+    points.row(j) = (s * R * points.row(j).transpose() + t).transpose();
+    if (normals.rows() == points.rows()) normals.row(j) = (R * normals.row(j).transpose()).transpose();
+  }
+  build_index();
+}
+
+}  // namespace mimic
