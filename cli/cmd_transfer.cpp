@@ -69,7 +69,8 @@ void add_depth_options(CLI::App& cmd, DepthOptions& d) {
   cmd.add_option_function<std::vector<int>>(
          "--roi", [&d](const std::vector<int>& r) { std::copy(r.begin(), r.end(), d.roi.begin()); },
          "depth images: region u0 v0 u1 v1 (pixels, half-open)")
-      ->expected(4);
+      ->expected(4)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
 
 Command add_transfer(CLI::App& app, Globals& g) {
@@ -80,6 +81,8 @@ Command add_transfer(CLI::App& app, Globals& g) {
     std::vector<std::string> filters{"crossing"};
   };
   auto st = std::make_shared<State>();
+  // A later option overrides an earlier one, so a script can append to a base command line.
+  cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("-r,--reference", st->job.reference, "F, the reference mesh (.obj .ply .off .stl .om)")->required();
   cmd->add_option("-t,--target", st->job.target, "T: a depth PNG (with --camera), a cloud (.ply .xyz) or a mesh")->required();
   cmd->add_option("--camera", st->job.camera, "camera.json with fx fy cx cy width height depth_scale");
@@ -87,7 +90,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--base-target", st->job.base_target, "base points on T: 'i name vertex visible x y z', 'x y z' or pixels 'u v'")->required();
   cmd->add_option("-o,--out", st->out, "R, the result mesh; its extension picks the format")->required();
   cmd->add_option("--corr", st->corr, "correspondence strategy spec (see 'mimic list')")->capture_default_str();
-  cmd->add_option("--filter", st->filters, "pair filter spec, in order; repeat for several; 'none' for none")->capture_default_str();
+  cmd->add_option("--filter", st->filters, "pair filter spec, in order; repeat for several; 'none' for none")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->capture_default_str();
   cmd->add_option("--deform", st->deform, "deformation strategy spec")->capture_default_str();
   cmd->add_option("--pipeline", st->pipeline, "the whole pipeline as corr+filter+...+deform (overrides --corr/--filter/--deform)");
   cmd->add_option("--align", st->job.align, "bring T into F's frame from the base points")

@@ -6,7 +6,9 @@
 #include <sstream>
 #include <string>
 
+#include "mimic/base_points.hpp"
 #include "mimic/mesh.hpp"
+#include "mimic/target.hpp"
 
 namespace mimic::test {
 
@@ -23,6 +25,36 @@ inline Mesh grid(int w, int h, double step = 1.0) {
       m.add_face(v[a], v[d], v[c]);
     }
   return Mesh(std::move(m));
+}
+
+// A small case with a known answer: F is a gently curved 12 x 12 grid (spacing 1), T is F's
+// vertices moved by `offset` along z (normals of F), base points are 4 spread vertices.
+struct SmallCase {
+  Mesh F;
+  Target T;
+  BasePoints base;
+};
+inline SmallCase small_case(double offset = 0.0) {
+  TriMesh m = grid(12, 12).openmesh();
+  for (auto vh : m.vertices()) {
+    auto& p = m.point(vh);
+    p[2] = 0.02 * ((p[0] - 5.5) * (p[0] - 5.5) + (p[1] - 5.5) * (p[1] - 5.5));
+  }
+  SmallCase c{Mesh(std::move(m)), {}, {}};
+  const Points P = c.F.positions();
+  c.T.points = P;
+  c.T.points.col(2).array() += offset;
+  c.T.normals.resize(P.rows(), 3);
+  for (int i = 0; i < P.rows(); ++i) c.T.normals.row(i) = c.F.normal(i).transpose();
+  c.T.build_index();
+  c.base.ref_vertex = {13, 22, 121, 130, 66};
+  c.base.ref_anchor.resize(5, 3);
+  c.base.target.resize(5, 3);
+  for (int l = 0; l < 5; ++l) {
+    c.base.ref_anchor.row(l) = P.row(c.base.ref_vertex[l]);
+    c.base.target.row(l) = c.T.points.row(c.base.ref_vertex[l]);
+  }
+  return c;
 }
 
 inline std::string temp_dir() {

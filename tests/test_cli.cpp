@@ -1,0 +1,118 @@
+// The `mimic` program as a user meets it: outputs, `list`, `--help`, and errors on bad input
+// (message and exit code 2, nothing written).
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "helpers.hpp"
+
+using mimic::test::exists;
+using mimic::test::run_mimic;
+using mimic::test::write_file;
+
+namespace {
+
+// A generic case, not the bundled one: a bumpy grid OBJ, a cloud slightly above it, vertex ids.
+struct CliCase {
+  std::string dir = mimic::test::temp_dir();
+  std::string ref = dir + "/F.obj", cloud = dir + "/T.xyz", bref = dir + "/bref.txt", btgt = dir + "/btgt.txt",
+              out = dir + "/out/R.ply";
+  CliCase() {
+    std::string obj, xyz;
+    const int n = 10;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double z = 0.05 * ((x - 4.5) * (x - 4.5) + (y - 4.5) * (y - 4.5));
+        obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+        xyz += std::to_string(x + 0.1) + " " + std::to_string(y) + " " + std::to_string(z + 0.3) + "\n";
+      }
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        const int a = y * n + x + 1, b = a + 1, c = a + n, d = c + 1;
+        obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(d) + "\n";
+        obj += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + "\n";
+      }
+    write_file(ref, obj);
+    write_file(cloud, xyz);
+    write_file(bref, "11\n18\n81\n88\n");
+    write_file(btgt, "1.1 1 0.945\n8.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
+  }
+  std::string args(const std::string& extra = "") const {
+    return "-q transfer -r " + ref + " -t " + cloud + " --base-ref " + bref + " --base-target " + btgt + " -o " + out +
+           " --radius 1.2 " + extra;
+  }
+};
+
+void expect_error(const std::string& args, const std::string& needle, const std::string& out) {
+  CAPTURE(args);
+  const auto r = run_mimic(args);
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find(needle) != std::string::npos);
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 3);  // one clear message, not a dump
+  CHECK_FALSE(exists(out));
+}
+
+}  // namespace
+
+TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
+  CliCase c;
+  const auto r = run_mimic(c.args("--filter none"));
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const std::string stem = c.dir + "/out/R";
+  CHECK(exists(stem + ".ply"));
+  CHECK(exists(stem + ".correspondence.csv"));
+  CHECK(exists(stem + ".displacement.csv"));
+  const auto report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
+  REQUIRE(report["iterations"].size() == 6);
+  const auto& last = report["iterations"].back();
+  CHECK(last["pairs_kept"].get<int>() > 50);
+  CHECK(last.contains("unmatched"));
+  CHECK(last["ms"].contains("deform"));
+  CHECK(report["totals"]["final_rms"].get<double>() < report["iterations"][0]["rms"].get<double>());
+  const std::string disp = mimic::test::read_file(stem + ".displacement.csv");
+  CHECK(std::count(disp.begin(), disp.end(), '\n') == 101);  // header + one row per vertex
+}
+
+TEST_CASE("cli: progress is one line per iteration on stderr, listing unmatched points") {
+  CliCase c;
+  const std::string a = c.args();
+  const auto r = run_mimic(a.substr(3));  // without -q
+  CHECK(r.code == 0);
+  for (int k = 1; k <= 6; ++k) CHECK(r.out.find("iteration " + std::to_string(k) + "/6") != std::string::npos);
+  CHECK(r.out.find("no correspondence:") != std::string::npos);
+}
+
+TEST_CASE("cli: list shows the seed strategies with parameters; --help works everywhere") {
+  auto r = run_mimic("list");
+  CHECK(r.code == 0);
+  for (const char* s : {"ratio", "crossing", "laplacian", "weight (float, default 1)", "max_error"})
+    CHECK(r.out.find(s) != std::string::npos);
+  for (const char* cmd : {"--help", "transfer --help", "list --help"}) {
+    r = run_mimic(cmd);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("Usage") != std::string::npos);
+  }
+  r = run_mimic("frobnicate");
+  CHECK(r.code == 2);
+}
+
+TEST_CASE("cli: bad input gives one clear message naming the problem, exit 2, no output") {
+  CliCase c;
+  expect_error(c.args("-r " + c.dir + "/nope.obj"), "nope.obj: cannot open", c.out);
+  expect_error(c.args("--corr telepathy"), "unknown correspondence strategy 'telepathy' (valid: ratio", c.out);
+  expect_error(c.args("--deform laplacian:wieght=3"), "unknown parameter 'wieght'", c.out);
+  expect_error(c.args("--filter crossing:margin=abc"), "must be a number", c.out);
+  write_file(c.dir + "/two.txt", "11\n18\n");
+  write_file(c.dir + "/two_t.txt", "1.1 1 0.945\n8.1 1 0.945\n");
+  expect_error(c.args("--base-ref " + c.dir + "/two.txt --base-target " + c.dir + "/two_t.txt"), "at least 3", c.out);
+  write_file(c.dir + "/three_t.txt", "1.1 1 0.945\n8.1 1 0.945\n1.1 8 0.945\n");
+  expect_error(c.args("--base-target " + c.dir + "/three_t.txt"), "counts differ", c.out);
+  write_file(c.dir + "/nan_t.txt", "1.1 1 nan\n8.1 1 nan\n1.1 8 0.945\n8.1 8 0.945\n");
+  expect_error(c.args("--base-target " + c.dir + "/nan_t.txt"), "only 2 usable base points", c.out);
+  write_file(c.dir + "/broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  expect_error(c.args("-r " + c.dir + "/broken.obj"), "broken.obj", c.out);
+  expect_error(c.args("-o " + c.dir + "/R.xyz"), "unsupported output mesh format", c.dir + "/R.xyz");
+  expect_error(c.args("--iterations 0"), "iterations", c.out);
+}
