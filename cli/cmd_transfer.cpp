@@ -28,8 +28,8 @@ class Progress final : public Observer {
       std::string line = head;
       for (size_t f = 0; f < r.rejected.size(); ++f) line += "  " + filters_[f] + " -" + std::to_string(r.rejected[f]);
       char tail[160];
-      std::snprintf(tail, sizeof tail, "  rms %.4g  (search %.0f, filter %.0f, deform %.0f ms)", r.rms, r.ms_search,
-                    r.ms_filter, r.ms_deform);
+      std::snprintf(tail, sizeof tail, "  held %d  rms %.4g  (search %.0f, filter %.0f, deform %.0f, guard %.0f ms)",
+                    r.held_back, r.rms, r.ms_search, r.ms_filter, r.ms_deform, r.ms_guard);
       line += tail;
       line += r.unmatched.size() <= 40 || g_.verbose
                   ? "\n    no correspondence: " + format_ranges(r.unmatched)
@@ -60,6 +60,7 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--step", s.step, "how far vertices go per iteration: linear (k/K), full, slides (the literal formula)")
       ->check(CLI::IsMember({"linear", "full", "slides"}))->capture_default_str();
+  cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {

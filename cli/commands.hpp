@@ -2,7 +2,9 @@
 // The subcommands of `mimic`. Each adds itself to the app and returns how to run it.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 
+#include "mimic/evaluation.hpp"
 #include "mimic/job.hpp"
 #include "mimic/registry.hpp"
 
@@ -21,6 +23,12 @@ struct Globals {
 
 Command add_transfer(CLI::App& app, Globals& g);
 Command add_list(CLI::App& app, Globals& g);
+Command add_eval(CLI::App& app, Globals& g);
+Command add_bench(CLI::App& app, Globals& g);
+
+// An evaluation as JSON (keys *_mm, in millimetres: `mm` per world unit) and as one line.
+nlohmann::json evaluation_json(const Evaluation& e, double mm);
+std::string evaluation_line(const Evaluation& e, double mm);
 
 // Options shared by every command that runs transfers.
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s);

@@ -1,7 +1,7 @@
 # One doctest binary over every tests/test_*.cpp; CTest sees each test case on its own.
 file(GLOB MIMIC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mimic_tests main.cpp ${MIMIC_TEST_SOURCES})
-target_link_libraries(mimic_tests PRIVATE mimic_plugins doctest::doctest nlohmann_json::nlohmann_json)
+target_link_libraries(mimic_tests PRIVATE mimic_plugins doctest::doctest nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(mimic_tests PRIVATE
   MIMIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MIMIC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

@@ -163,7 +163,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
   j["pipeline"] = opt.pipeline.str();
   j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
-                   {"relax", opt.schedule.relax}, {"step", opt.schedule.step}};
+                   {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"guard", opt.schedule.guard}};
   const Similarity& S = in.alignment.transform;
   j["alignment"] = {{"method", in.alignment.method},
                     {"scale", S.scale},
@@ -175,15 +175,17 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                     {"rms_before", in.alignment.rms_before}, {"rms_after", in.alignment.rms_after}};
   j["warnings"] = in.warnings;
   json iters = json::array();
-  double search = 0, filter = 0, deform = 0;
+  double search = 0, filter = 0, deform = 0, guard = 0, measure = 0;
   for (const auto& r : result.iterations) {
     json rej = json::object();
     for (size_t f = 0; f < r.rejected.size(); ++f) rej[fnames[f]] = r.rejected[f];
     iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},
                      {"pairs_kept", r.pairs_kept}, {"rejected", rej}, {"unmatched_count", r.unmatched.size()},
                      {"unmatched", r.unmatched}, {"rms", r.rms},
-                     {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform}}}});
-    search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform;
+                     {"held_back", r.held_back}, {"guard_rounds", r.guard_rounds},
+                     {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform},
+                             {"guard", r.ms_guard}, {"measure", r.ms_measure}}}});
+    search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform, guard += r.ms_guard, measure += r.ms_measure;
   }
   j["iterations"] = iters;
   const Points& R = result.positions;
@@ -199,7 +201,8 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"mean_displacement", mean_disp},
                  {"max_displacement", max_disp},
                  {"ms", {{"load", in.ms_load}, {"align", in.ms_align}, {"search", search},
-                         {"filter", filter}, {"deform", deform}, {"total", ms_total}}}};
+                         {"filter", filter}, {"deform", deform}, {"guard", guard}, {"measure", measure},
+                         {"total", ms_total}}}};
   batch.text(base + ".report.json", j.dump(1) + "\n");
 }
 

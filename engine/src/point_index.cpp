@@ -1,25 +1,67 @@
 #include "mimic/point_index.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <flann/flann.hpp>
 #include <limits>
 
 namespace mimic {
 
+namespace {
+
+using Tree = flann::KDTreeSingleIndex<flann::L2<double>>;
+
+// Result sets writing straight into the caller's buffers. FLANN's own batch entry points open an
+// OpenMP parallel region per call, which costs more than the query itself; findNeighbors on the
+// tree does not. Distances here are squared, as FLANN's L2 works.
+class RadiusSet final : public flann::ResultSet<double> {
+ public:
+  RadiusSet(double r2, std::vector<std::pair<double, int>>& out) : r2_(r2), out_(out) {}
+  bool full() const override { return true; }
+  void addPoint(double d2, size_t i) override {
+    if (d2 <= r2_) out_.emplace_back(d2, static_cast<int>(i));
+  }
+  double worstDist() const override { return r2_; }
+
+ private:
+  double r2_;
+  std::vector<std::pair<double, int>>& out_;
+};
+
+class KnnSet final : public flann::ResultSet<double> {
+ public:
+  KnnSet(size_t k, double bound2, std::vector<std::pair<double, int>>& out) : k_(k), bound2_(bound2), out_(out) {}
+  bool full() const override { return out_.size() == k_; }
+  void addPoint(double d2, size_t i) override {
+    if (d2 > worstDist()) return;
+    if (out_.size() == k_) out_.pop_back();
+    const std::pair<double, int> e(d2, static_cast<int>(i));
+    out_.insert(std::upper_bound(out_.begin(), out_.end(), e), e);
+  }
+  double worstDist() const override { return out_.size() == k_ ? out_.back().first : bound2_; }
+
+ private:
+  size_t k_;
+  double bound2_;
+  std::vector<std::pair<double, int>>& out_;
+};
+
+void unpack(std::vector<std::pair<double, int>>& found, std::vector<int>& ids, std::vector<double>& dists) {
+  ids.resize(found.size());
+  dists.resize(found.size());
+  for (size_t i = 0; i < found.size(); ++i) ids[i] = found[i].second, dists[i] = std::sqrt(found[i].first);
+}
+
+}  // namespace
+
 struct PointIndex::Impl {
-  std::vector<double> data;  // row-major copy FLANN's matrix points into
-  flann::Matrix<double> matrix;
-  std::unique_ptr<flann::Index<flann::L2<double>>> index;
-  flann::SearchParams params;
+  std::vector<double> data;  // row-major copy that FLANN's matrix points into
+  std::unique_ptr<Tree> tree;
+  flann::SearchParams params{flann::FLANN_CHECKS_UNLIMITED, 0.0f, true};  // exact search
 
   explicit Impl(const Points& p) : data(p.data(), p.data() + p.size()) {
-    matrix = flann::Matrix<double>(data.data(), p.rows(), 3);
-    index = std::make_unique<flann::Index<flann::L2<double>>>(matrix,
-                                                             flann::KDTreeSingleIndexParams(10));
-    index->buildIndex();
-    // Exact search: FLANN's defaults are approximate.
-    params = flann::SearchParams(flann::FLANN_CHECKS_UNLIMITED, 0.0f, true);
-    params.cores = 1;  // callers parallelise over queries themselves
+    tree = std::make_unique<Tree>(flann::Matrix<double>(data.data(), p.rows(), 3), flann::KDTreeSingleIndexParams(10));
+    tree->buildIndex();
   }
 };
 
@@ -32,46 +74,41 @@ PointIndex::PointIndex(const Points& points) {
   if (points.rows() > 0) impl_ = std::make_unique<Impl>(points);
 }
 
-int PointIndex::size() const { return impl_ ? static_cast<int>(impl_->matrix.rows) : 0; }
+int PointIndex::size() const { return impl_ ? static_cast<int>(impl_->data.size() / 3) : 0; }
 
 int PointIndex::nearest(const Vec3& q, double max_dist, double* dist) const {
-  std::vector<int> ids;
-  std::vector<double> d;
-  knn(q, 1, ids, d);
-  if (ids.empty() || d[0] > max_dist) return -1;
-  if (dist) *dist = d[0];
-  return ids[0];
+  if (!impl_) return -1;
+  thread_local std::vector<std::pair<double, int>> found;
+  found.clear();
+  const double bound2 = std::isfinite(max_dist) ? max_dist * max_dist : std::numeric_limits<double>::max();
+  KnnSet set(1, bound2, found);
+  impl_->tree->findNeighbors(set, q.data(), impl_->params);
+  if (found.empty() || found[0].first > bound2) return -1;
+  if (dist) *dist = std::sqrt(found[0].first);
+  return found[0].second;
 }
 
 void PointIndex::knn(const Vec3& q, int k, std::vector<int>& ids, std::vector<double>& dists) const {
   ids.clear();
   dists.clear();
   if (!impl_ || k <= 0) return;
-  k = std::min(k, size());
-  double qd[3] = {q.x(), q.y(), q.z()};
-  ids.resize(k);
-  dists.resize(k);
-  flann::Matrix<double> qm(qd, 1, 3);
-  flann::Matrix<int> im(ids.data(), 1, k);
-  flann::Matrix<double> dm(dists.data(), 1, k);
-  impl_->index->knnSearch(qm, im, dm, k, impl_->params);
-  for (double& d : dists) d = std::sqrt(d);  // FLANN's L2 is squared
+  thread_local std::vector<std::pair<double, int>> found;
+  found.clear();
+  KnnSet set(static_cast<size_t>(std::min(k, size())), std::numeric_limits<double>::max(), found);
+  impl_->tree->findNeighbors(set, q.data(), impl_->params);
+  unpack(found, ids, dists);
 }
 
-void PointIndex::radius(const Vec3& q, double r, std::vector<int>& ids,
-                        std::vector<double>& dists) const {
+void PointIndex::radius(const Vec3& q, double r, std::vector<int>& ids, std::vector<double>& dists) const {
   ids.clear();
   dists.clear();
   if (!impl_ || !(r >= 0)) return;
-  double qd[3] = {q.x(), q.y(), q.z()};
-  flann::Matrix<double> qm(qd, 1, 3);
-  std::vector<std::vector<int>> i2;
-  std::vector<std::vector<double>> d2;
-  // The one place the squared radius appears.
-  impl_->index->radiusSearch(qm, i2, d2, static_cast<float>(r * r), impl_->params);
-  ids = std::move(i2[0]);
-  dists = std::move(d2[0]);
-  for (double& d : dists) d = std::sqrt(d);
+  thread_local std::vector<std::pair<double, int>> found;
+  found.clear();
+  RadiusSet set(r * r, found);  // the one place the squared radius appears
+  impl_->tree->findNeighbors(set, q.data(), impl_->params);
+  std::sort(found.begin(), found.end());
+  unpack(found, ids, dists);
 }
 
 }  // namespace mimic

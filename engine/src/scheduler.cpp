@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "mimic/error.hpp"
+#include "mimic/metrics.hpp"
 #include "mimic/surface_distance.hpp"
 
 namespace mimic {
@@ -14,6 +15,45 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+// Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
+// triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
+// that `prev` had not flipped already. Returns the shape and counts the vertices held back.
+Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest, const Points& prev,
+                    const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
+                    IterationReport& rep) {
+  const std::vector<int> flipped_before = flipped_triangles(faces, rest, prev);
+  const int n = mesh.n_vertices();
+  Eigen::VectorXd alpha = Eigen::VectorXd::Ones(n);
+  const auto& m = mesh.openmesh();
+  constexpr int kMaxRounds = 8;
+  for (int round = 0;; ++round) {
+    Points X = prev + alpha.asDiagonal() * (next - prev);
+    std::vector<char> bad(n, 0);
+    bool any = false;
+    for (const auto& pr : self_intersecting_pairs(faces, X))
+      if (!std::binary_search(allowed.begin(), allowed.end(), pr))
+        for (int f : {pr.first, pr.second})
+          for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
+    for (int f : flipped_triangles(faces, rest, X))
+      if (!std::binary_search(flipped_before.begin(), flipped_before.end(), f))
+        for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
+    if (!any || round == kMaxRounds + 1) {
+      rep.guard_rounds = round;
+      rep.held_back = static_cast<int>((alpha.array() < 1.0).count());
+      return any ? prev : X;  // after every halving, give up on this step rather than cross
+    }
+    for (int r = 0; r < rings; ++r) {
+      std::vector<char> grown = bad;
+      for (auto vh : m.vertices())
+        if (bad[vh.idx()])
+          for (auto nb : m.vv_range(vh)) grown[nb.idx()] = 1;
+      bad.swap(grown);
+    }
+    for (int v = 0; v < n; ++v)
+      if (bad[v]) alpha[v] = round == kMaxRounds ? 0.0 : 0.5 * alpha[v];
+  }
+}
+
 }  // namespace
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
@@ -48,6 +88,11 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     if (base.ref_vertex[l] >= 0) R.set_base_id(base.ref_vertex[l], l);
   p_.deformation->precompute(F);
 
+  const Triangles faces = F.faces();
+  const Points rest = F.positions();
+  // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
+  const std::vector<std::pair<int, int>> allowed =
+      options_.guard ? self_intersecting_pairs(faces, F.positions()) : std::vector<std::pair<int, int>>{};
   TransferResult result;
   const int nf = static_cast<int>(p_.filters.size());
   for (int k = 1; k <= K; ++k) {
@@ -118,14 +163,21 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
       throw std::runtime_error("deformation produced " +
                                std::string(next.rows() != R.n_vertices() ? "a wrong vertex count" : "non-finite positions") +
                                " at iteration " + std::to_string(k));
-    R.set_positions(next);
     rep.ms_deform = ms_since(t0);
+    if (options_.guard) {
+      t0 = Clock::now();
+      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, rep);
+      rep.ms_guard = ms_since(t0);
+    }
+    R.set_positions(next);
 
+    t0 = Clock::now();
     std::vector<char> has_pair(T.size(), 0);
     for (const Pair& pr : pairs) has_pair[pr.target] = 1;
     for (int j = 0; j < T.size(); ++j)
       if (!has_pair[j]) rep.unmatched.push_back(j);
     rep.rms = SurfaceDistance(R, next).rms(T.points);
+    rep.ms_measure = ms_since(t0);
 
     result.iterations.push_back(rep);
     result.pairs = std::move(pairs);

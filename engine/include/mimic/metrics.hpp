@@ -75,8 +75,8 @@ bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const V
 
 // The pairs (i, j), i < j, sorted, of triangles that intersect (triangles_intersect) although
 // they share no vertex id; triangles sharing a vertex or an edge are never tested. Broad phase:
-// a bounding-volume hierarchy over the triangles' boxes, queried in parallel (OpenMP); the
-// result does not depend on the thread count. positions: #V by 3.
+// a bounding-volume hierarchy over the triangles' boxes, searched against itself in parallel
+// (OpenMP); the result does not depend on the thread count. positions: #V by 3.
 std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces, const Points& positions);
 inline int count_self_intersections(const Triangles& faces, const Points& positions) {
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());

@@ -17,6 +17,12 @@ struct SchedulerOptions {
   // "linear": k/K (DESIGN.md's reading), "full": all the way every time,
   // "slides": the slides' literal u = q + (k/K)(c - q), i.e. 1 - k/K of the way.
   std::string step = "linear";
+  // The slides' constraint "no surface self-intersection", enforced after every deformation:
+  // where the new shape crosses itself or flips a triangle that the previous one did not, the
+  // vertices involved (and `guard_rings` rings around them) move only part of the way, halved
+  // until the surface is clean. Intersections F already has are not R's doing and are left.
+  bool guard = true;
+  int guard_rings = 2;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
@@ -31,7 +37,9 @@ struct IterationReport {
   std::vector<int> rejected;   // per filter, in pipeline order
   std::vector<int> unmatched;  // target points with no candidate at all, ascending
   double rms = 0.0;            // RMS distance from the target points to R after this iteration
-  double ms_search = 0.0, ms_filter = 0.0, ms_deform = 0.0;
+  int held_back = 0;           // vertices the guard kept from going all the way
+  int guard_rounds = 0;        // halvings the guard needed
+  double ms_search = 0.0, ms_filter = 0.0, ms_deform = 0.0, ms_guard = 0.0, ms_measure = 0.0;  // measure: the rms
 };
 
 struct TransferResult {

@@ -1,0 +1,251 @@
+// `mimic bench`: strategy pipelines x case folders (the shared layout) x clean/noisy targets.
+// Each run is a child `mimic transfer`, so the row's wall time and peak memory are the real
+// program's; the child's report gives the time per phase. The do-nothing baseline (R = F) is
+// always a row. Only the files a method may read go to the child; ground truth is read here.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+
+extern char** environ;
+
+namespace mimic::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Row {
+  std::string case_name, kind, pipeline;
+  bool ok = true;
+  std::string error;
+  Evaluation transfer;  // R vs A_expr_groundtruth
+  ErrorStats fit;       // R vs B_expr_groundtruth
+  nlohmann::json ms = nlohmann::json::object();
+  double wall_ms = 0, peak_mb = 0;
+};
+
+std::vector<std::string> find_cases(const std::vector<std::string>& dirs) {
+  std::vector<std::string> cases;
+  for (const auto& d : dirs) {
+    if (fs::exists(fs::path(d) / "A_neutral.obj")) {
+      cases.push_back(d);
+      continue;
+    }
+    if (!fs::is_directory(d)) input_error(d, "not a case folder (no A_neutral.obj) nor a folder of cases");
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(d))
+      if (fs::exists(e.path() / "A_neutral.obj")) found.push_back(e.path().string());
+    if (found.empty()) input_error(d, "holds no case folders (none has an A_neutral.obj)");
+    std::sort(found.begin(), found.end());
+    cases.insert(cases.end(), found.begin(), found.end());
+  }
+  return cases;
+}
+
+// Runs argv as a child; returns its exit code and fills wall time and peak memory.
+int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const auto t0 = std::chrono::steady_clock::now();
+  pid_t pid;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + args[0]);
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  peak_mb = ru.ru_maxrss / 1024.0;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+std::string f2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+std::string f0(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", v);
+  return b;
+}
+
+}  // namespace
+
+Command add_bench(CLI::App& app, Globals& g) {
+  auto* cmd = app.add_subcommand("bench", "run pipelines over case folders and tabulate errors and times");
+  struct State {
+    std::vector<std::string> cases, pipelines{"ratio+crossing+laplacian"}, kinds{"clean", "noisy"};
+    std::string out = "bench", keep;
+    std::string align = "similarity";
+    SchedulerOptions schedule;
+    double unit_mm = 1000.0;
+  };
+  auto st = std::make_shared<State>();
+  cmd->add_option("--cases", st->cases, "case folders, or folders of them (the ../shared/data/faces layout)")->required();
+  cmd->add_option("-p,--pipeline", st->pipelines, "pipelines corr+filter+...+deform; repeat for several")->capture_default_str();
+  cmd->add_option("--targets", st->kinds, "which targets: clean, noisy")->check(CLI::IsMember({"clean", "noisy"}))->capture_default_str();
+  cmd->add_option("-o,--out", st->out, "writes <out>.md and <out>.json")->capture_default_str();
+  cmd->add_option("--keep", st->keep, "keep each result mesh (and its report) in this folder");
+  cmd->add_option("--align", st->align, "alignment for every run")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit")->capture_default_str();
+  add_schedule_options(*cmd, st->schedule);
+
+  return {cmd, [&g, st] {
+    for (const auto& p : st->pipelines) make_pipeline(g.registry, PipelineSpec::parse(p));  // fail early
+    const std::vector<std::string> cases = find_cases(st->cases);
+    const std::string self = fs::read_symlink("/proc/self/exe").string();
+    const fs::path work = st->keep.empty() ? fs::temp_directory_path() / ("mimic-bench-" + std::to_string(getpid()))
+                                           : fs::path(st->keep);
+    fs::create_directories(work);
+    const double mm = st->unit_mm;
+    std::vector<Row> rows;
+    nlohmann::json baselines = nlohmann::json::object();
+
+    for (const auto& dir : cases) {
+      const std::string name = fs::path(dir).filename().string();
+      const Mesh A_truth = read_mesh(dir + "/A_expr_groundtruth.obj");
+      const Mesh B_truth = read_mesh(dir + "/B_expr_groundtruth.obj");
+      if (std::ifstream cj(dir + "/case.json"); cj) baselines[name] = nlohmann::json::parse(cj)["baselines_mm"];
+      for (const auto& kind : st->kinds) {
+        const std::string sfx = kind == "noisy" ? "_noisy" : "";
+        JobOptions job;
+        job.reference = dir + "/A_neutral.obj";
+        job.target = dir + "/B_expr_depth" + sfx + ".png";
+        job.camera = dir + "/camera.json";
+        job.base_reference = dir + "/A_landmarks.txt";
+        job.base_target = dir + "/B_landmarks" + sfx + ".txt";
+        job.align = st->align;
+        const Inputs in = load_inputs(job);  // for the fit RMS: T in F's frame, as the child sees it
+        check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
+        check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
+        const Points F = in.F.positions();
+        auto judge = [&](Row& r, const Points& R) {
+          r.transfer = evaluate(in.F, R, A_truth.positions(), &F, &in.T, 1.0 / mm);
+          r.fit = error_stats(R, B_truth.positions());
+        };
+        Row none{name, kind, "do-nothing"};
+        judge(none, F);
+        rows.push_back(none);
+        for (const auto& p : st->pipelines) {
+          Row r{name, kind, p};
+          const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]))).string();
+          std::vector<std::string> args{self, "-q"};
+          if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
+          args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
+                                   "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", p,
+                                   "--align", st->align, "-o", stem + ".obj", "-k",
+                                   std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
+                                   "--step", st->schedule.step, "--radius-edges", std::to_string(st->schedule.radius_edges)});
+          if (!st->schedule.guard) args.push_back("--no-guard");
+          if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
+          const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
+          if (code != 0) {
+            std::ifstream log(stem + ".log");
+            std::string line, last;
+            while (std::getline(log, line)) last = line;
+            r.ok = false;
+            r.error = "exit " + std::to_string(code) + ": " + last;
+          } else {
+            judge(r, read_mesh(stem + ".obj").positions());
+            std::ifstream rep(stem + ".report.json");
+            r.ms = nlohmann::json::parse(rep)["totals"]["ms"];
+          }
+          if (!g.quiet)
+            std::cerr << name << " " << kind << " " << p << ": "
+                      << (r.ok ? "transfer " + evaluation_line(r.transfer, mm) + " | " + f0(r.wall_ms) + " ms" : r.error)
+                      << std::endl;
+          rows.push_back(r);
+        }
+      }
+    }
+    if (st->keep.empty()) fs::remove_all(work);
+
+    // ---- the table and the JSON ----
+    std::string md =
+        "| case | T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
+        "self-x (F) | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    nlohmann::json js = {{"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
+    auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
+    struct Mean {
+      double t_all = 0, t_mov = 0, fit = 0, rms = 0, wall = 0, peak = 0;
+      int flips = 0, selfx = 0, n = 0, failed = 0;
+    };
+    std::map<std::pair<std::string, std::string>, Mean> means;
+    std::vector<std::pair<std::string, std::string>> order;
+    for (const Row& r : rows) {
+      const auto key = std::make_pair(r.pipeline, r.kind);
+      if (!means.count(key)) order.push_back(key);
+      Mean& m = means[key];
+      if (!r.ok) {
+        ++m.failed;
+        md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | failed: " + r.error + " |||||||||||||\n";
+        js["rows"].push_back({{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"error", r.error}});
+        continue;
+      }
+      const Evaluation& e = r.transfer;
+      md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + f2(e.all.mean * mm) + " | " +
+            f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(e.fit_rms * mm) + " | " +
+            std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections) + " (" +
+            std::to_string(e.self_intersections_reference) + ") | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
+            " | " + f0(ms(r, "search")) + " | " + f0(ms(r, "filter")) + " | " + f0(ms(r, "deform")) + " | " +
+            f0(r.wall_ms) + " | " + f0(r.peak_mb) + " |\n";
+      nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline},
+                            {"transfer", evaluation_json(e, mm)},
+                            {"fit", {{"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm}, {"max_mm", r.fit.max * mm}}},
+                            {"ms", r.ms}, {"wall_ms", r.wall_ms}, {"peak_mb", r.peak_mb}};
+      js["rows"].push_back(row);
+      m.t_all += e.all.mean * mm, m.t_mov += e.moving.mean * mm, m.fit += r.fit.mean * mm, m.rms += e.fit_rms * mm;
+      m.wall += r.wall_ms, m.peak = std::max(m.peak, r.peak_mb);
+      m.flips += e.flipped, m.selfx += e.self_intersections - e.self_intersections_reference, ++m.n;
+    }
+    md += "\n**Means** over the cases (flips and self-intersections introduced: totals; peak: max)\n\n"
+          "| T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
+          "self-x introduced | wall (ms) | peak (MB) | failed |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    js["means"] = nlohmann::json::array();
+    for (const auto& key : order) {
+      const Mean& m = means[key];
+      const double n = std::max(m.n, 1);
+      md += "| " + key.second + " | " + key.first + " | " + f2(m.t_all / n) + " | " + f2(m.t_mov / n) + " | " +
+            f2(m.fit / n) + " | " + f2(m.rms / n) + " | " + std::to_string(m.flips) + " | " + std::to_string(m.selfx) +
+            " | " + f0(m.wall / n) + " | " + f0(m.peak) + " | " + std::to_string(m.failed) + " |\n";
+      js["means"].push_back({{"target", key.second}, {"pipeline", key.first}, {"transfer_all_mm", m.t_all / n},
+                             {"transfer_moving_mm", m.t_mov / n}, {"fit_all_mm", m.fit / n}, {"fit_rms_mm", m.rms / n},
+                             {"flips", m.flips}, {"self_intersections_introduced", m.selfx}, {"wall_ms", m.wall / n},
+                             {"peak_mb", m.peak}, {"failed", m.failed}});
+    }
+    md += "\n**Baselines** from each case.json (mean, mm)\n\n| case | do-nothing all | do-nothing moving | "
+          "identity gap all | identity gap moving |\n|---|---|---|---|---|\n";
+    for (const auto& [name, b] : baselines.items())
+      md += "| " + name + " | " + f2(b["do_nothing_full_face"]["mean"]) + " | " + f2(b["do_nothing_active"]["mean"]) +
+            " | " + f2(b["identity_gap_full_face"]["mean"]) + " | " + f2(b["identity_gap_active"]["mean"]) + " |\n";
+    OutputBatch batch;
+    batch.text(st->out + ".md", md);
+    batch.text(st->out + ".json", js.dump(1) + "\n");
+    batch.commit();
+    if (!g.quiet) std::cerr << "wrote " << st->out << ".md and " << st->out << ".json\n";
+    std::cout << md;
+    for (const Row& r : rows)
+      if (!r.ok) return 1;
+    return 0;
+  }};
+}
+
+}  // namespace mimic::cli

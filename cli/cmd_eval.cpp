@@ -1,0 +1,88 @@
+// `mimic eval`: compare a result with a ground truth of the same topology.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "mimic/evaluation.hpp"
+
+namespace mimic::cli {
+
+nlohmann::json evaluation_json(const Evaluation& e, double mm) {
+  nlohmann::json j = {{"mean_mm", e.all.mean * mm},           {"p95_mm", e.all.p95 * mm},
+                      {"max_mm", e.all.max * mm},             {"rms_mm", e.all.rms * mm},
+                      {"rigid_mean_mm", e.rigid.mean * mm},   {"rigid_p95_mm", e.rigid.p95 * mm},
+                      {"rigid_max_mm", e.rigid.max * mm},     {"rigid_rms_mm", e.rigid.rms * mm},
+                      {"flipped_triangles", e.flipped},       {"self_intersections", e.self_intersections},
+                      {"self_intersections_reference", e.self_intersections_reference},
+                      {"vertices", e.all.count}};
+  if (e.moving_count > 0)
+    j.update({{"moving_vertices", e.moving_count}, {"moving_mean_mm", e.moving.mean * mm},
+              {"moving_p95_mm", e.moving.p95 * mm}, {"moving_max_mm", e.moving.max * mm}});
+  if (std::isfinite(e.fit_rms)) j["fit_rms_mm"] = e.fit_rms * mm;
+  return j;
+}
+
+std::string evaluation_line(const Evaluation& e, double mm) {
+  char b[512];
+  int n = std::snprintf(b, sizeof b, "mean %.3f mm, p95 %.3f, max %.3f | rigid mean %.3f", e.all.mean * mm,
+                        e.all.p95 * mm, e.all.max * mm, e.rigid.mean * mm);
+  if (e.moving_count > 0)
+    n += std::snprintf(b + n, sizeof b - n, " | moving (%d vertices) mean %.3f", e.moving_count, e.moving.mean * mm);
+  if (std::isfinite(e.fit_rms)) n += std::snprintf(b + n, sizeof b - n, " | fit rms %.3f mm", e.fit_rms * mm);
+  std::snprintf(b + n, sizeof b - n, " | flipped %d | self-intersections %d (reference %d)", e.flipped,
+                e.self_intersections, e.self_intersections_reference);
+  return b;
+}
+
+Command add_eval(CLI::App& app, Globals& g) {
+  auto* cmd = app.add_subcommand("eval", "compare a result mesh R with a ground truth G of the same topology");
+  cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  struct State {
+    std::string result, truth, json;
+    JobOptions job;
+    double unit_mm = 1000.0, moving_mm = 1.0;
+  };
+  auto st = std::make_shared<State>();
+  cmd->add_option("--result", st->result, "R, the mesh to judge")->required();
+  cmd->add_option("--truth", st->truth, "G, the ground truth, same topology")->required();
+  cmd->add_option("--reference", st->job.reference, "F, for the moving vertices and for flips (else against G)");
+  cmd->add_option("--target", st->job.target, "T, for the fit (RMS from T's points to R); needs --reference and base points");
+  cmd->add_option("--camera", st->job.camera, "camera.json, for a depth PNG target");
+  cmd->add_option("--base-ref", st->job.base_reference, "base points on F, to align T as transfer does");
+  cmd->add_option("--base-target", st->job.base_target, "base points on T");
+  cmd->add_option("--align", st->job.align, "how transfer aligned T")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--json", st->json, "also write the figures to this JSON file");
+  cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
+  cmd->add_option("--moving-mm", st->moving_mm, "a vertex 'moves' where |G - F| exceeds this, mm")->capture_default_str();
+  add_depth_options(*cmd, st->job.depth);
+  return {cmd, [&g, st] {
+    const Mesh R = read_mesh(st->result);
+    const Mesh G = read_mesh(st->truth);
+    check_same_topology(G, st->truth, R, st->result);
+    Points F;
+    std::unique_ptr<Inputs> in;
+    if (!st->job.target.empty()) {
+      if (st->job.reference.empty() || st->job.base_reference.empty() || st->job.base_target.empty())
+        throw InputError("eval --target needs --reference, --base-ref and --base-target to align T as transfer does");
+      in = std::make_unique<Inputs>(load_inputs(st->job));
+    }
+    if (!st->job.reference.empty()) {
+      const Mesh Fm = in ? in->F : read_mesh(st->job.reference);
+      check_same_topology(G, st->truth, Fm, st->job.reference);
+      F = Fm.positions();
+    }
+    const Evaluation e = evaluate(R, R.positions(), G.positions(), F.rows() ? &F : nullptr, in ? &in->T : nullptr,
+                                  st->moving_mm / st->unit_mm);
+    std::cout << st->result << " vs " << st->truth << ": " << evaluation_line(e, st->unit_mm) << "\n";
+    if (!st->json.empty()) {
+      OutputBatch batch;
+      batch.text(st->json, evaluation_json(e, st->unit_mm).dump(1) + "\n");
+      batch.commit();
+    }
+    (void)g;
+    return 0;
+  }};
+}
+
+}  // namespace mimic::cli

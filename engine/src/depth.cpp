@@ -1,0 +1,296 @@
+#include "mimic/depth.hpp"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "mimic/error.hpp"
+
+namespace mimic {
+
+namespace {
+
+// Largest accepted image: a corrupt header must not make us allocate gigabytes before libpng
+// notices the data is missing. Real depth sensors are far below both bounds.
+constexpr int kMaxSide = 1 << 15;
+constexpr long long kMaxPixels = 1LL << 26;  // 128 MB of uint16
+
+std::string dims(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// The camera-frame point seen at pixel (u, v) with depth z (metres), OpenCV pinhole.
+Vec3 back_project(const Camera& cam, int u, int v, double z) {
+  return Vec3((u - cam.cx) * z / cam.fx, (v - cam.cy) * z / cam.fy, z);
+}
+
+}  // namespace
+
+// ---- camera.json --------------------------------------------------------------------------
+
+Camera read_camera(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) input_error(path, "cannot open camera file (missing or unreadable)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    input_error(path, std::string("not valid JSON (") + e.what() + ")");
+  }
+  if (!j.is_object()) input_error(path, "a camera file must hold a JSON object");
+
+  auto number = [&](const char* key) {
+    const auto it = j.find(key);
+    if (it == j.end()) input_error(path, std::string("missing key \"") + key + "\"");
+    if (!it->is_number()) input_error(path, std::string("key \"") + key + "\" is not a number");
+    const double x = it->get<double>();
+    if (!std::isfinite(x)) input_error(path, std::string("key \"") + key + "\" is not finite");
+    return x;
+  };
+  auto positive = [&](const char* key) {
+    const double x = number(key);
+    if (!(x > 0)) input_error(path, std::string("key \"") + key + "\" must be positive, got " + std::to_string(x));
+    return x;
+  };
+  auto pixels = [&](const char* key) {
+    const double x = positive(key);
+    if (x != std::floor(x) || x > kMaxSide)
+      input_error(path, std::string("key \"") + key + "\" must be a whole number of pixels up to " +
+                            std::to_string(kMaxSide) + ", got " + std::to_string(x));
+    return static_cast<int>(x);
+  };
+
+  Camera c;
+  c.fx = positive("fx");
+  c.fy = positive("fy");
+  c.cx = number("cx");
+  c.cy = number("cy");
+  c.width = pixels("width");
+  c.height = pixels("height");
+  c.depth_scale = positive("depth_scale");
+  return c;
+}
+
+// ---- 16-bit PNG ---------------------------------------------------------------------------
+
+namespace {
+
+// libpng reports errors by longjmp. Everything that needs cleaning up lives here, in the
+// caller's frame, so a jump never skips a destructor.
+struct PngRead {
+  std::FILE* file = nullptr;
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  char error[256] = "";
+  png_uint_32 width = 0, height = 0;
+  int bit_depth = 0, color_type = 0;
+
+  ~PngRead() {
+    if (png) png_destroy_read_struct(&png, &info, nullptr);
+    if (file) std::fclose(file);
+  }
+};
+
+void on_png_error(png_structp png, png_const_charp msg) {
+  auto* r = static_cast<PngRead*>(png_get_error_ptr(png));
+  std::snprintf(r->error, sizeof r->error, "%s", msg);
+  png_longjmp(png, 1);
+}
+void on_png_warning(png_structp, png_const_charp) {}  // ancillary-chunk trouble does not affect depth
+
+// The two libpng stages, each behind its own setjmp; false on a libpng error (message in
+// r.error). No locals with destructors here: longjmp would skip them.
+bool png_read_header(PngRead& r) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  png_init_io(r.png, r.file);
+  png_set_sig_bytes(r.png, 8);
+  png_set_user_limits(r.png, kMaxSide, kMaxSide);
+  png_read_info(r.png, r.info);
+  png_get_IHDR(r.png, r.info, &r.width, &r.height, &r.bit_depth, &r.color_type, nullptr, nullptr, nullptr);
+  return true;
+}
+bool png_read_pixels(PngRead& r, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  png_read_image(r.png, rows);
+  png_read_end(r.png, nullptr);
+  return true;
+}
+
+const char* color_name(int type) {
+  switch (type) {
+    case PNG_COLOR_TYPE_GRAY: return "grayscale";
+    case PNG_COLOR_TYPE_GRAY_ALPHA: return "grayscale+alpha (2 channels)";
+    case PNG_COLOR_TYPE_RGB: return "RGB (3 channels)";
+    case PNG_COLOR_TYPE_RGBA: return "RGBA (4 channels)";
+    case PNG_COLOR_TYPE_PALETTE: return "palette (indexed colour)";
+    default: return "unknown colour type";
+  }
+}
+
+}  // namespace
+
+DepthImage read_depth_png(const std::string& path) {
+  PngRead r;
+  r.file = std::fopen(path.c_str(), "rb");
+  if (!r.file) input_error(path, "cannot open depth image (missing or unreadable)");
+  png_byte sig[8];
+  if (std::fread(sig, 1, 8, r.file) != 8 || png_sig_cmp(sig, 0, 8) != 0) input_error(path, "not a PNG file");
+
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r, on_png_error, on_png_warning);
+  if (r.png) r.info = png_create_info_struct(r.png);
+  if (!r.png || !r.info) throw std::bad_alloc();
+  auto corrupt = [&] { input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")"); };
+  if (!png_read_header(r)) corrupt();
+
+  if (r.bit_depth != 16 || r.color_type != PNG_COLOR_TYPE_GRAY)
+    input_error(path, "a depth image must be a 16-bit single-channel (grayscale) PNG; this one is " +
+                          std::to_string(r.bit_depth) + "-bit " + color_name(r.color_type));
+  if (static_cast<long long>(r.width) * r.height > kMaxPixels)
+    input_error(path, "image " + dims(r.width, r.height) + " is too large for a depth image");
+
+  DepthImage img;
+  img.width = static_cast<int>(r.width);
+  img.height = static_cast<int>(r.height);
+  img.z.resize(static_cast<size_t>(img.width) * img.height);
+  // libpng writes the rows straight into img.z (interlacing is undone by png_read_image).
+  std::vector<png_bytep> rows(img.height);
+  for (int v = 0; v < img.height; ++v)
+    rows[v] = reinterpret_cast<png_bytep>(img.z.data() + static_cast<size_t>(v) * img.width);
+  if (!png_read_pixels(r, rows.data())) corrupt();
+
+  // PNG samples are big-endian; decoding the bytes (rather than png_set_swap) is right on any host.
+  for (uint16_t& s : img.z) {
+    const auto* b = reinterpret_cast<const unsigned char*>(&s);
+    s = static_cast<uint16_t>(b[0] << 8 | b[1]);
+  }
+  return img;
+}
+
+// ---- back-projection ----------------------------------------------------------------------
+
+Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOptions& opt,
+                       const std::string& source) {
+  const int W = depth.width, H = depth.height;
+  if (W != cam.width || H != cam.height)
+    input_error(source, "the depth image is " + dims(W, H) + " but the camera is " + dims(cam.width, cam.height));
+  if (W <= 0 || H <= 0 || depth.z.size() != static_cast<size_t>(W) * H)
+    input_error(source, "the depth image holds " + std::to_string(depth.z.size()) + " values, not " + dims(W, H));
+  if (!(cam.fx > 0 && cam.fy > 0 && std::isfinite(cam.fx) && std::isfinite(cam.fy) && std::isfinite(cam.cx) &&
+        std::isfinite(cam.cy) && cam.depth_scale > 0 && std::isfinite(cam.depth_scale)))
+    input_error(source, "invalid camera intrinsics (fx, fy, depth_scale must be positive and finite)");
+  if (opt.stride < 1) input_error(source, "depth stride must be at least 1, got " + std::to_string(opt.stride));
+  if (!(opt.jump > 0)) input_error(source, "depth jump must be positive");
+  if (!(opt.min_depth <= opt.max_depth))
+    input_error(source, "the depth range [" + std::to_string(opt.min_depth) + ", " + std::to_string(opt.max_depth) +
+                            "] is empty");
+
+  int u0 = 0, v0 = 0, u1 = W, v1 = H;
+  if (opt.roi[0] || opt.roi[1] || opt.roi[2] || opt.roi[3]) {
+    u0 = opt.roi[0], v0 = opt.roi[1], u1 = opt.roi[2], v1 = opt.roi[3];
+    if (!(0 <= u0 && u0 < u1 && u1 <= W && 0 <= v0 && v0 < v1 && v1 <= H))
+      input_error(source, "roi " + std::to_string(u0) + " " + std::to_string(v0) + " " + std::to_string(u1) + " " +
+                              std::to_string(v1) + " (u0 v0 u1 v1, half-open) is empty or not inside the " +
+                              dims(W, H) + " image");
+  }
+
+  // The kept pixels form a lattice u = u0 + i stride, v = v0 + k stride. Neighbours, normals and
+  // borders are taken on this lattice, so a stride behaves like processing a subsampled image.
+  const int s = opt.stride;
+  const int nu = (u1 - u0 + s - 1) / s, nv = (v1 - v0 + s - 1) / s;
+  std::vector<int> id(static_cast<size_t>(nu) * nv, -1);  // lattice cell -> point, -1 = no data
+  auto depth_at = [&](int i, int k) { return depth.at(u0 + i * s, v0 + k * s) * cam.depth_scale; };
+  int n = 0;
+  for (int k = 0; k < nv; ++k)
+    for (int i = 0; i < nu; ++i) {
+      const double z = depth_at(i, k);
+      if (z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)
+        id[static_cast<size_t>(k) * nu + i] = n++;
+    }
+  if (n == 0) input_error(source, "no valid depth: every pixel is 0 or outside the depth range or roi");
+
+  Target T;
+  T.source = source;
+  T.points.resize(n, 3);
+  T.normals.resize(n, 3);
+  T.on_border.assign(n, 0);
+  for (int k = 0; k < nv; ++k)
+    for (int i = 0; i < nu; ++i)
+      if (const int j = id[static_cast<size_t>(k) * nu + i]; j >= 0)
+        T.points.row(j) = back_project(cam, u0 + i * s, v0 + k * s, depth_at(i, k)).transpose();
+
+  // Serial on purpose: about 1 ms for a 640x480 face, less than an OpenMP region costs on a
+  // busy machine.
+  const Points& P = T.points;
+  for (int k = 0; k < nv; ++k)
+    for (int i = 0; i < nu; ++i) {
+      const int j = id[static_cast<size_t>(k) * nu + i];
+      if (j < 0) continue;
+      const Vec3 p = P.row(j).transpose();
+      // The point at lattice cell (a, b) if it is a neighbour of p: present and not across a
+      // depth jump. The jump is judged against the nearer depth so the relation is symmetric
+      // and both sides of an edge see it.
+      auto neighbour = [&](int a, int b) {
+        if (a < 0 || a >= nu || b < 0 || b >= nv) return -1;
+        const int m = id[static_cast<size_t>(b) * nu + a];
+        if (m < 0) return -1;
+        const double zm = P(m, 2);
+        return std::abs(zm - p.z()) > opt.jump * std::min(zm, p.z()) ? -1 : m;
+      };
+      // Central difference where both neighbours exist, one-sided where only one does.
+      auto tangent = [&](int before, int after) -> Vec3 {
+        if (before >= 0 && after >= 0) return (P.row(after) - P.row(before)).transpose();
+        if (after >= 0) return P.row(after).transpose() - p;
+        if (before >= 0) return p - P.row(before).transpose();
+        return Vec3::Zero();
+      };
+      const int left = neighbour(i - 1, k), right = neighbour(i + 1, k);
+      const int up = neighbour(i, k - 1), down = neighbour(i, k + 1);
+      T.on_border[j] = left < 0 || right < 0 || up < 0 || down < 0;
+
+      const Vec3 du = tangent(left, right), dv = tangent(up, down);
+      const Vec3 toward_camera = -p.normalized();
+      Vec3 nrm = du.cross(dv);
+      const double len = nrm.norm();
+      // No normal from the grid (isolated pixel, a lone row or column, or degenerate tangents):
+      // face the camera. `!(x > y)` also catches NaN.
+      if (!(len > 1e-12 * du.norm() * dv.norm()) || !std::isfinite(len))
+        nrm = toward_camera;
+      else
+        nrm /= len;
+      if (nrm.dot(toward_camera) < 0) nrm = -nrm;
+      T.normals.row(j) = nrm.transpose();
+    }
+
+  T.build_index();
+  return T;
+}
+
+// ---- single pixel -------------------------------------------------------------------------
+
+// (u, v) is inside the image when it lies on one of its pixel squares, edges included:
+// -0.5 <= u <= width - 0.5 (the caller in job.cpp uses the same test). It is rounded to the
+// pixel whose square holds it; the nearest valid pixel is then the one at the smallest
+// Euclidean pixel distance <= search from it, the first in raster order on a tie.
+Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, double v, int search) {
+  const Vec3 none = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  const int W = depth.width, H = depth.height;
+  if (W <= 0 || H <= 0 || depth.z.size() != static_cast<size_t>(W) * H) return none;
+  if (!(u >= -0.5 && u <= W - 0.5 && v >= -0.5 && v <= H - 0.5)) return none;  // also NaN
+  const int uc = std::clamp(static_cast<int>(std::floor(u + 0.5)), 0, W - 1);
+  const int vc = std::clamp(static_cast<int>(std::floor(v + 0.5)), 0, H - 1);
+  const int r = std::max(search, 0);
+
+  int bu = -1, bv = -1;
+  long best = static_cast<long>(r) * r + 1;
+  for (int y = std::max(vc - r, 0); y <= std::min(vc + r, H - 1); ++y)
+    for (int x = std::max(uc - r, 0); x <= std::min(uc + r, W - 1); ++x) {
+      const long d2 = static_cast<long>(x - uc) * (x - uc) + static_cast<long>(y - vc) * (y - vc);
+      if (d2 < best && depth.at(x, y) != 0) best = d2, bu = x, bv = y;
+    }
+  if (bu < 0) return none;
+  return back_project(cam, bu, bv, depth.at(bu, bv) * cam.depth_scale);
+}
+
+}  // namespace mimic
