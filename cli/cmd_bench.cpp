@@ -93,7 +93,7 @@ Command add_bench(CLI::App& app, Globals& g) {
   struct State {
     std::vector<std::string> cases, pipelines{"ratio+crossing+laplacian"}, kinds{"clean", "noisy"};
     std::string out = "bench", keep;
-    std::string align = "similarity";
+    std::string align = "rigid";
     SchedulerOptions schedule;
     double unit_mm = 1000.0;
   };

@@ -294,6 +294,49 @@ TEST_CASE("metrics: the exact triangle test agrees with Moller's on random trian
   CHECK(hits < 19000);
 }
 
+TEST_CASE("metrics: coplanar and touching triangles with large coordinates are decided exactly") {
+  // Integer points on the plane x + y + z = 2^29: exactly coplanar, but the products in the
+  // orientation determinants exceed 53 bits, so rounded arithmetic alone misjudges them. The
+  // plane projects one-to-one onto xy, where 128-bit integers give the exact answer: two
+  // triangles are apart iff an edge line of one has the other strictly outside.
+  using T = std::array<Vec3, 3>;
+  auto orient = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+    const __int128 d = static_cast<__int128>(q.x() - p.x()) * static_cast<__int128>(r.y() - p.y()) -
+                       static_cast<__int128>(q.y() - p.y()) * static_cast<__int128>(r.x() - p.x());
+    return (d > 0) - (d < 0);
+  };
+  auto separates = [&](const T& s, const T& t) {
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 &p = s[i], &q = s[(i + 1) % 3];
+      const int inside = orient(p, q, s[(i + 2) % 3]);
+      if (orient(p, q, t[0]) * inside < 0 && orient(p, q, t[1]) * inside < 0 && orient(p, q, t[2]) * inside < 0)
+        return true;
+    }
+    return false;
+  };
+  const double n = 0x1p29;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> coord(0, 1 << 27), kind(0, 2);
+  auto on_plane = [&](double x, double y) { return Vec3(x, y, n - x - y); };
+  auto random_point = [&] { return on_plane(2.0 * coord(rng), 2.0 * coord(rng)); };  // even: midpoints exact
+  int hits = 0, contacts = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const T s{random_point(), random_point(), random_point()};
+    T t{random_point(), random_point(), random_point()};
+    const int how = kind(rng);
+    if (how == 1) t[0] = s[0];                 // a shared corner position
+    if (how == 2) t[0] = 0.5 * (s[1] + s[2]);  // a corner on an edge
+    if (orient(s[0], s[1], s[2]) == 0 || orient(t[0], t[1], t[2]) == 0) continue;
+    const bool want = !separates(s, t) && !separates(t, s);
+    CAPTURE(k);
+    CHECK(meet_any_order(s, t) == want);
+    hits += want;
+    contacts += want && how != 0;
+  }
+  CHECK(hits > 500);
+  CHECK(contacts > 200);
+}
+
 TEST_CASE("metrics: two separate triangles piercing each other count once") {
   const Points p = rows({Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), Vec3(0.5, 0.5, -1), Vec3(0.5, 0.5, 1),
                          Vec3(3, 0.5, 0)});

@@ -25,7 +25,9 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   const int n = mesh.n_vertices();
   Eigen::VectorXd alpha = Eigen::VectorXd::Ones(n);
   const auto& m = mesh.openmesh();
-  constexpr int kMaxRounds = 8;
+  // A few halvings, then the vertices still involved stop where they were; that ends in a clean
+  // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
+  constexpr int kHalvings = 3, kMaxRounds = 40;
   for (int round = 0;; ++round) {
     Points X = prev + alpha.asDiagonal() * (next - prev);
     std::vector<char> bad(n, 0);
@@ -37,10 +39,10 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
     for (int f : flipped_triangles(faces, rest, X))
       if (!std::binary_search(flipped_before.begin(), flipped_before.end(), f))
         for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
-    if (!any || round == kMaxRounds + 1) {
+    if (!any || round == kMaxRounds) {
       rep.guard_rounds = round;
       rep.held_back = static_cast<int>((alpha.array() < 1.0).count());
-      return any ? prev : X;  // after every halving, give up on this step rather than cross
+      return any ? prev : X;  // rather no step than a crossing one
     }
     for (int r = 0; r < rings; ++r) {
       std::vector<char> grown = bad;
@@ -50,7 +52,7 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
       bad.swap(grown);
     }
     for (int v = 0; v < n; ++v)
-      if (bad[v]) alpha[v] = round == kMaxRounds ? 0.0 : 0.5 * alpha[v];
+      if (bad[v]) alpha[v] = round < kHalvings ? 0.5 * alpha[v] : 0.0;
   }
 }
 

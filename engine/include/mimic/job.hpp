@@ -28,7 +28,9 @@ struct JobOptions {
   std::string base_reference;  // r'_l
   std::string base_target;     // r_l (3D in T's frame, or pixels "u v" with a depth target)
   DepthOptions depth;
-  std::string align = "similarity";  // none | rigid | similarity
+  // none | rigid | similarity. Rigid by default: a depth camera measures true size, and a similarity
+  // would scale B to A's size, fitting R to a face that does not exist.
+  std::string align = "rigid";
   PipelineSpec pipeline;
   SchedulerOptions schedule;
 };
