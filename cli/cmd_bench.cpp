@@ -180,7 +180,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     // ---- the table and the JSON ----
     std::string md =
         "| case | T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
-        "self-x (F) | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
+        "new self-x | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     nlohmann::json js = {{"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
     auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
@@ -203,8 +203,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       const Evaluation& e = r.transfer;
       md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + f2(e.all.mean * mm) + " | " +
             f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(e.fit_rms * mm) + " | " +
-            std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections) + " (" +
-            std::to_string(e.self_intersections_reference) + ") | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
+            std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections_introduced) + " | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
             " | " + f0(ms(r, "search")) + " | " + f0(ms(r, "filter")) + " | " + f0(ms(r, "deform")) + " | " +
             f0(r.wall_ms) + " | " + f0(r.peak_mb) + " |\n";
       nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline},
@@ -214,7 +213,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       js["rows"].push_back(row);
       m.t_all += e.all.mean * mm, m.t_mov += e.moving.mean * mm, m.fit += r.fit.mean * mm, m.rms += e.fit_rms * mm;
       m.wall += r.wall_ms, m.peak = std::max(m.peak, r.peak_mb);
-      m.flips += e.flipped, m.selfx += e.self_intersections - e.self_intersections_reference, ++m.n;
+      m.flips += e.flipped, m.selfx += e.self_intersections_introduced, ++m.n;
     }
     md += "\n**Means** over the cases (flips and self-intersections introduced: totals; peak: max)\n\n"
           "| T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "

@@ -15,6 +15,7 @@ nlohmann::json evaluation_json(const Evaluation& e, double mm) {
                       {"rigid_max_mm", e.rigid.max * mm},     {"rigid_rms_mm", e.rigid.rms * mm},
                       {"flipped_triangles", e.flipped},       {"self_intersections", e.self_intersections},
                       {"self_intersections_reference", e.self_intersections_reference},
+                      {"self_intersections_introduced", e.self_intersections_introduced},
                       {"vertices", e.all.count}};
   if (e.moving_count > 0)
     j.update({{"moving_vertices", e.moving_count}, {"moving_mean_mm", e.moving.mean * mm},
@@ -30,8 +31,8 @@ std::string evaluation_line(const Evaluation& e, double mm) {
   if (e.moving_count > 0)
     n += std::snprintf(b + n, sizeof b - n, " | moving (%d vertices) mean %.3f", e.moving_count, e.moving.mean * mm);
   if (std::isfinite(e.fit_rms)) n += std::snprintf(b + n, sizeof b - n, " | fit rms %.3f mm", e.fit_rms * mm);
-  std::snprintf(b + n, sizeof b - n, " | flipped %d | self-intersections %d (reference %d)", e.flipped,
-                e.self_intersections, e.self_intersections_reference);
+  std::snprintf(b + n, sizeof b - n, " | flipped %d | self-intersections %d (%d new, reference %d)", e.flipped,
+                e.self_intersections, e.self_intersections_introduced, e.self_intersections_reference);
   return b;
 }
 

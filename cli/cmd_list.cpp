@@ -32,11 +32,12 @@ Command add_list(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("list", "list every strategy and its parameters");
   auto family = std::make_shared<std::string>();
   cmd->add_option("family", *family, "only this family")
-      ->check(CLI::IsMember({"correspondence", "filter", "deformation"}));
+      ->check(CLI::IsMember({"correspondence", "filter", "deformation", "transfer"}));
   return {cmd, [&g, family] {
     print_family(g.registry.correspondence, *family);
     print_family(g.registry.filter, *family);
     print_family(g.registry.deformation, *family);
+    print_family(g.registry.transfer, *family);
     std::cout << "Use a strategy as name or name:key=value,key=value, e.g. --deform laplacian:weight=10\n";
     return 0;
   }};

@@ -1,5 +1,4 @@
 // `mimic transfer`: one run, files in, files out.
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -23,7 +22,7 @@ class Progress final : public Observer {
                     const std::vector<int>& status) override {
     if (!g_.quiet) {
       char head[160];
-      std::snprintf(head, sizeof head, "iteration %d/%d  D=%.4g  step=%.3f  pairs %d  kept %d", r.k, K_, r.radius,
+      std::snprintf(head, sizeof head, "%siteration %d/%d  D=%.4g  step=%.3f  pairs %d  kept %d", label.c_str(), r.k, K_, r.radius,
                     r.step, r.pairs_found, r.pairs_kept);
       std::string line = head;
       for (size_t f = 0; f < r.rejected.size(); ++f) line += "  " + filters_[f] + " -" + std::to_string(r.rejected[f]);
@@ -40,6 +39,7 @@ class Progress final : public Observer {
     return !g_interrupted;
   }
   std::vector<std::string> snapshots;
+  std::string label;  // "neutral fit, " or "expression fit, " when there are two
 
  private:
   const Globals& g_;
@@ -60,6 +60,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--step", s.step, "how far vertices go per iteration: linear (k/K), full, slides (the literal formula)")
       ->check(CLI::IsMember({"linear", "full", "slides"}))->capture_default_str();
+  cmd.add_option("--pull", s.pull, "where a pair pulls its vertex: point (to q) or plane (to q's tangent plane)")
+      ->check(CLI::IsMember({"point", "plane"}))->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
 }
 
@@ -98,6 +100,16 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--pipeline", st->pipeline, "the whole pipeline as corr+filter+...+deform (overrides --corr/--filter/--deform)");
   cmd->add_option("--align", st->job.align, "bring T into F's frame from the base points")
       ->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--icp", st->job.icp, "refine the alignment by this many rounds of trimmed rigid ICP on F")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--target-neutral", st->job.target_neutral,
+                  "B without the expression (any head pose): fit both, then transfer the change onto F");
+  cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target");
+  cmd->add_option("--camera-neutral", st->job.camera_neutral, "its camera.json, if not --camera's");
+  cmd->add_option_function<std::string>(
+      "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
+      "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')");
+  cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression from F, not from R0");
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
   add_schedule_options(*cmd, st->job.schedule);
   add_depth_options(*cmd, st->job.depth);
@@ -113,43 +125,55 @@ Command add_transfer(CLI::App& app, Globals& g) {
       for (const auto& f : st->filters)
         if (f != "none") job.pipeline.filters.push_back(StrategySpec::parse(f));
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    // Build the pipeline first: an unknown strategy or parameter fails before any file is read.
-    Scheduler scheduler(make_pipeline(g.registry, job.pipeline), job.schedule);
-    OutputBatch batch;  // checks the output format before the run, writes nothing until commit
-    Inputs in = load_inputs(job);
-    if (!g.quiet) {
-      for (const auto& w : in.warnings) std::cerr << "warning: " << w << "\n";
-      std::fprintf(stderr, "F: %d vertices, %d triangles; T: %d points; base points: %zu usable of %d\n",
-                   in.F.n_vertices(), in.F.n_faces(), in.T.size(), in.base.usable_ids().size(), in.base.size());
-      std::fprintf(stderr, "alignment (%s): scale %.4g, base-point rms %.4g -> %.4g (%d of %d inliers)\n",
-                   in.alignment.method.c_str(), in.alignment.transform.scale, in.alignment.rms_before,
-                   in.alignment.rms_after, in.alignment.inliers, in.alignment.pairs);
+    // Build the strategies first: an unknown name or parameter fails before any file is read.
+    make_pipeline(g.registry, job.pipeline);
+    if (job.has_neutral()) {
+      if (job.base_target_neutral.empty())
+        throw InputError("--target-neutral needs --base-target-neutral, its own base points");
+      g.registry.transfer.create(job.transfer);
     }
-    Progress progress(g, in, job.schedule.iterations, !st->svg_dir.empty(), [&] {
-      std::vector<std::string> n;
-      for (const auto& f : job.pipeline.filters) n.push_back(f.name);
-      return n;
-    }());
+    OutputBatch batch;  // writes nothing until commit
+    Inputs in = load_inputs(job);
+    std::unique_ptr<Inputs> neutral;
+    if (job.has_neutral()) {
+      neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view()));
+      align_to_neutral(in, *neutral);
+    }
+    auto describe = [&](const Inputs& x, const char* what) {
+      if (g.quiet) return;
+      for (const auto& w : x.warnings) std::cerr << "warning: " << w << "\n";
+      std::fprintf(stderr, "%s: %d points; base points: %zu usable of %d; alignment (%s): scale %.4g, "
+                   "base-point rms %.4g -> %.4g (%d of %d inliers)\n",
+                   what, x.T.size(), x.base.usable_ids().size(), x.base.size(), x.alignment.method.c_str(),
+                   x.alignment.transform.scale, x.alignment.rms_before, x.alignment.rms_after, x.alignment.inliers,
+                   x.alignment.pairs);
+    };
+    if (!g.quiet) std::fprintf(stderr, "F: %d vertices, %d triangles\n", in.F.n_vertices(), in.F.n_faces());
+    if (neutral) describe(*neutral, "T (neutral)");
+    describe(in, neutral ? "T (expression)" : "T");
+    std::vector<std::string> filter_names;
+    for (const auto& f : job.pipeline.filters) filter_names.push_back(f.name);
+    Progress progress(g, in, job.schedule.iterations, !st->svg_dir.empty(), filter_names);
     g_interrupted = 0;
     auto old = std::signal(SIGINT, [](int) { g_interrupted = 1; });
-    TransferResult result = scheduler.run(in.F, in.T, in.base, &progress);
+    const JobResult result = run_job(g.registry, job, in, neutral.get(), &progress, [&](const char* fit) {
+      if (neutral) progress.label = std::string(fit) + " fit, ";
+    });
     std::signal(SIGINT, old);
-    if (result.cancelled) {
-      std::cerr << "mimic: cancelled after iteration " << result.iterations.size() << "; nothing written\n";
+    if (result.cancelled()) {
+      std::cerr << "mimic: cancelled; nothing written\n";
       return 130;
     }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    add_outputs(batch, st->out, job, in, result, ms);
+    add_outputs(batch, st->out, job, in, neutral.get(), result);
     for (size_t i = 0; i < progress.snapshots.size(); ++i) {
-      char name[32];
+      char name[48];
       std::snprintf(name, sizeof name, "/iteration_%02zu.svg", i + 1);
       batch.text(st->svg_dir + name, progress.snapshots[i]);
     }
     batch.commit();
     if (!g.quiet)
-      std::fprintf(stderr, "wrote %s (+ .correspondence.csv, .displacement.csv, .report.json) in %.0f ms\n",
-                   st->out.c_str(), ms);
+      std::fprintf(stderr, "wrote %s (+ .correspondence.csv, .displacement.csv, .report.json%s) in %.0f ms\n",
+                   st->out.c_str(), neutral ? ", .fit_neutral, .fit_expression" : "", result.ms_total);
     return 0;
   }};
 }

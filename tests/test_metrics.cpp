@@ -32,10 +32,11 @@ std::string input_error_of(F&& f) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-// A grid that is not flat, so rigid fits are determined: z = a gentle bump.
+// A grid of spacing 0.01 lifted into a bump (a height field: it cannot cross itself), so that
+// nothing relies on flat geometry.
 Points bumpy_grid_positions(const Mesh& grid) {
   Points p = grid.positions();
-  for (int i = 0; i < p.rows(); ++i) p(i, 2) = 0.1 * std::sin(p(i, 0)) * std::cos(0.7 * p(i, 1));
+  for (int i = 0; i < p.rows(); ++i) p(i, 2) = 0.02 * std::sin(30 * p(i, 0)) * std::cos(20 * p(i, 1));
   return p;
 }
 
@@ -59,11 +60,6 @@ Mesh mesh_of(const Points& p, const Triangles& f) {
   for (long i = 0; i < p.rows(); ++i) v.push_back(m.add_vertex(TriMesh::Point(p(i, 0), p(i, 1), p(i, 2))));
   for (long i = 0; i < f.rows(); ++i) m.add_face(v[f(i, 0)], v[f(i, 1)], v[f(i, 2)]);
   return Mesh(std::move(m));
-}
-
-bool meet(const Points& p) {
-  return triangles_intersect(p.row(0).transpose(), p.row(1).transpose(), p.row(2).transpose(), p.row(3).transpose(),
-                             p.row(4).transpose(), p.row(5).transpose());
 }
 
 // Both orders of the two triangles and a cyclic shift of each must agree.
@@ -335,13 +331,45 @@ TEST_CASE("metrics: coplanar and touching triangles with large coordinates are d
   }
   CHECK(hits > 500);
   CHECK(contacts > 200);
+
+  // A corner of t at the least lattice distance from an edge (p, q) of s, just outside or just
+  // inside: det((a, b), r - p) = +-1 while its products are near 2^60. With a v - b u = 1
+  // (extended Euclid), r = p +- (u, v) + m (a, b) with m bringing r between p and q.
+  std::uniform_int_distribution<long long> big(1LL << 29, 1LL << 30);
+  int outside = 0;
+  for (int k = 0; k < 500; ++k) {
+    const long long a = big(rng), b = big(rng);
+    long long x = 1, y = 0, x1 = 0, y1 = 1, r0 = a, r1 = b;  // a x + b y = r0 throughout
+    while (r1) {
+      const long long qt = r0 / r1;
+      r0 -= qt * r1, std::swap(r0, r1);
+      x -= qt * x1, std::swap(x, x1);
+      y -= qt * y1, std::swap(y, y1);
+    }
+    if (r0 != 1) continue;  // not coprime
+    const int side = k % 2 ? 1 : -1;
+    const long long u = -y * side, v = x * side;  // a v - b u = side
+    const long double along = (static_cast<long double>(u) * a + static_cast<long double>(v) * b) /
+                              (static_cast<long double>(a) * a + static_cast<long double>(b) * b);
+    const long long m = -static_cast<long long>(std::floor(along));
+    const double px = 2.0 * coord(rng), py = 2.0 * coord(rng);
+    const Vec3 p = on_plane(px, py), q = on_plane(px + a, py + b), w = on_plane(px + a + b, py + b - a);
+    const Vec3 r = on_plane(px + u + m * a, py + v + m * b);
+    const Vec3 d = on_plane(-static_cast<double>(b), static_cast<double>(a)) - on_plane(0, 0);  // away from s
+    const T s{p, q, w}, t{r, r + d, r + d + (q - p)};
+    const bool want = !separates(s, t) && !separates(t, s);
+    CAPTURE(k);
+    CHECK(want == (side < 0));
+    CHECK(meet_any_order(s, t) == want);
+    outside += side > 0;
+  }
+  CHECK(outside > 100);
 }
 
 TEST_CASE("metrics: two separate triangles piercing each other count once") {
   const Points p = rows({Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), Vec3(0.5, 0.5, -1), Vec3(0.5, 0.5, 1),
                          Vec3(3, 0.5, 0)});
   const Triangles f = tri_rows({{0, 1, 2}, {3, 4, 5}});
-  REQUIRE(meet(p));
   CHECK(count_self_intersections(f, p) == 1);
   CHECK(self_intersecting_pairs(f, p) == std::vector<std::pair<int, int>>{{0, 1}});
   Points apart = p;

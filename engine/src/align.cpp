@@ -3,9 +3,11 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "mimic/error.hpp"
+#include "mimic/point_index.hpp"
 
 namespace mimic {
 
@@ -105,6 +107,44 @@ AlignmentReport align_base_points(const Points& target, const Points& reference,
   const Eigen::VectorXd r = residuals(best, target, reference);
   rep.rms_after = rms_of(r, &in);
   return rep;
+}
+
+Similarity compose(const Similarity& a, const Similarity& b) {
+  Similarity c;
+  c.scale = b.scale * a.scale;
+  c.rotation = b.rotation * a.rotation;
+  c.translation = b.scale * b.rotation * a.translation + b.translation;
+  return c;
+}
+
+Similarity icp_refine(const Points& moving, const Points& fixed, int iterations, double keep) {
+  Similarity total;
+  if (iterations <= 0 || moving.rows() < 3 || fixed.rows() < 3) return total;
+  const PointIndex index(fixed);
+  Points X = moving;
+  const long n = X.rows();
+  std::vector<int> nearest(n);
+  std::vector<double> dist(n);
+  for (int it = 0; it < iterations; ++it) {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      double d = 0;
+      nearest[i] = index.nearest(X.row(i).transpose(), std::numeric_limits<double>::infinity(), &d);
+      dist[i] = d;
+    }
+    std::vector<double> sorted = dist;
+    const long m = std::max<long>(3, static_cast<long>(keep * n));
+    std::nth_element(sorted.begin(), sorted.begin() + (m - 1), sorted.end());
+    const double cut = sorted[m - 1];
+    Points src(m, 3), dst(m, 3);
+    long k = 0;
+    for (long i = 0; i < n && k < m; ++i)
+      if (dist[i] <= cut) src.row(k) = X.row(i), dst.row(k) = fixed.row(nearest[i]), ++k;
+    const Similarity step = mimic::umeyama(Points(src.topRows(k)), Points(dst.topRows(k)), false);
+    for (long i = 0; i < n; ++i) X.row(i) = step.apply(X.row(i).transpose()).transpose();
+    total = compose(total, step);
+  }
+  return total;
 }
 
 }  // namespace mimic

@@ -1,5 +1,7 @@
 #include "mimic/evaluation.hpp"
 
+#include <algorithm>
+
 #include "mimic/surface_distance.hpp"
 
 namespace mimic {
@@ -18,8 +20,11 @@ Evaluation evaluate(const Mesh& topology, const Points& R, const Points& G, cons
   }
   if (T) e.fit_rms = SurfaceDistance(topology, R).rms(T->points);
   e.flipped = count_flipped_triangles(faces, before, R);
-  e.self_intersections = count_self_intersections(faces, R);
-  e.self_intersections_reference = count_self_intersections(faces, before);
+  const auto in_r = self_intersecting_pairs(faces, R), in_ref = self_intersecting_pairs(faces, before);
+  e.self_intersections = static_cast<int>(in_r.size());
+  e.self_intersections_reference = static_cast<int>(in_ref.size());
+  for (const auto& p : in_r)  // both lists are sorted
+    e.self_intersections_introduced += !std::binary_search(in_ref.begin(), in_ref.end(), p);
   return e;
 }
 

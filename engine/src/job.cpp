@@ -91,6 +91,12 @@ Inputs load_inputs(const JobOptions& opt) {
     dst.row(i) = in.base.ref_anchor.row(ids[i]);
   }
   in.alignment = align_base_points(src, dst, opt.align);
+  if (opt.icp > 0 && opt.align != "none") {
+    Points moved = in.T.points;
+    for (long j = 0; j < moved.rows(); ++j) moved.row(j) = in.alignment.transform.apply(moved.row(j).transpose()).transpose();
+    in.alignment.transform = compose(in.alignment.transform, icp_refine(moved, in.F.positions(), opt.icp));
+    in.alignment.method += "+icp";
+  }
   const Similarity& S = in.alignment.transform;
   if (opt.align != "none") {
     in.T.transform(S.scale, S.rotation, S.translation);
@@ -102,6 +108,73 @@ Inputs load_inputs(const JobOptions& opt) {
                           std::to_string(in.alignment.pairs - in.alignment.inliers) + " base point(s) as outliers");
   in.ms_align = ms_since(t1);
   return in;
+}
+
+void align_to_neutral(Inputs& expr, const Inputs& neutral) {
+  const Similarity back = expr.alignment.transform.inverse();  // F's frame -> expression camera
+  std::vector<int> ids;
+  for (int l : expr.base.usable_ids())
+    if (neutral.base.usable(l)) ids.push_back(l);
+  if (ids.size() < 3) return;  // keep the alignment to A
+  Points src(ids.size(), 3), dst(ids.size(), 3);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    src.row(i) = back.apply(expr.base.target.row(ids[i]).transpose()).transpose();
+    dst.row(i) = neutral.base.target.row(ids[i]);
+  }
+  AlignmentReport rep = align_base_points(src, dst, "rigid");
+  rep.method = "rigid, onto the neutral view";
+  const Similarity delta = compose(back, rep.transform);
+  expr.T.transform(delta.scale, delta.rotation, delta.translation);
+  for (int l = 0; l < expr.base.size(); ++l)
+    if (expr.base.target.row(l).allFinite())
+      expr.base.target.row(l) = delta.apply(expr.base.target.row(l).transpose()).transpose();
+  expr.alignment = rep;
+}
+
+JobOptions JobOptions::neutral_view() const {
+  JobOptions o = *this;
+  o.target = target_neutral;
+  o.base_target = base_target_neutral;
+  if (!camera_neutral.empty()) o.camera = camera_neutral;
+  o.target_neutral.clear();
+  return o;
+}
+
+JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs& in, const Inputs* neutral,
+                  Observer* observer, const std::function<void(const char*)>& before_fit) {
+  const auto t0 = Clock::now();
+  if (opt.has_neutral() != (neutral != nullptr)) throw std::logic_error("run_job: neutral inputs mismatch");
+  // Build every strategy first: an unknown name or parameter fails before any work.
+  Scheduler fit(make_pipeline(registry, opt.pipeline), opt.schedule);
+  std::unique_ptr<Transfer> transfer = neutral ? registry.transfer.create(opt.transfer) : nullptr;
+  JobResult r;
+  if (neutral) {
+    if (before_fit) before_fit("neutral");
+    Scheduler fit0(make_pipeline(registry, opt.pipeline), opt.schedule);
+    r.neutral_fit = std::make_unique<TransferResult>(fit0.run(neutral->F, neutral->T, neutral->base, observer));
+    if (r.neutral_fit->cancelled) return r;
+  }
+  if (before_fit) before_fit("expression");
+  if (neutral && opt.track) {
+    // Track the expression from R0: the second fit starts on B's neutral shape and keeps its
+    // Laplacian coordinates, so it only has to find the expression, with the correspondences
+    // the first fit settled.
+    Mesh start = in.F;
+    start.set_positions(r.neutral_fit->positions);
+    r.fit = fit.run(Mesh(start.openmesh()), in.T, in.base, observer);
+  } else {
+    r.fit = fit.run(in.F, in.T, in.base, observer);
+  }
+  r.positions = r.fit.positions;
+  if (transfer && !r.fit.cancelled) {
+    const auto t1 = Clock::now();
+    transfer->precompute(in.F);
+    r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
+    if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
+    r.ms_transfer = ms_since(t1);
+  }
+  r.ms_total = ms_since(t0);
+  return r;
 }
 
 Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec) {
@@ -126,10 +199,51 @@ std::string format_ranges(const std::vector<int>& ids) {
   return s.empty() ? "none" : s;
 }
 
+namespace {
+
+nlohmann::json alignment_json(const AlignmentReport& a) {
+  const Similarity& S = a.transform;
+  return {{"method", a.method},
+          {"scale", S.scale},
+          {"rotation", {{S.rotation(0, 0), S.rotation(0, 1), S.rotation(0, 2)},
+                        {S.rotation(1, 0), S.rotation(1, 1), S.rotation(1, 2)},
+                        {S.rotation(2, 0), S.rotation(2, 1), S.rotation(2, 2)}}},
+          {"translation", {S.translation.x(), S.translation.y(), S.translation.z()}},
+          {"pairs", a.pairs}, {"inliers", a.inliers},
+          {"rms_before", a.rms_before}, {"rms_after", a.rms_after}};
+}
+
+nlohmann::json iterations_json(const TransferResult& result, const std::vector<std::string>& fnames,
+                               nlohmann::json& totals) {
+  nlohmann::json iters = nlohmann::json::array();
+  double search = 0, filter = 0, deform = 0, guard = 0, measure = 0;
+  for (const auto& r : result.iterations) {
+    nlohmann::json rej = nlohmann::json::object();
+    for (size_t f = 0; f < r.rejected.size(); ++f) rej[fnames[f]] = r.rejected[f];
+    iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},
+                     {"pairs_kept", r.pairs_kept}, {"rejected", rej}, {"unmatched_count", r.unmatched.size()},
+                     {"unmatched", r.unmatched}, {"rms", r.rms},
+                     {"held_back", r.held_back}, {"guard_rounds", r.guard_rounds},
+                     {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform},
+                             {"guard", r.ms_guard}, {"measure", r.ms_measure}}}});
+    search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform, guard += r.ms_guard, measure += r.ms_measure;
+  }
+  auto add = [&](const char* k, double v) { totals[k] = totals.value(k, 0.0) + v; };
+  add("search", search), add("filter", filter), add("deform", deform), add("guard", guard), add("measure", measure);
+  return iters;
+}
+
+}  // namespace
+
 void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
-                 const TransferResult& result, double ms_total) {
-  batch.mesh(out, in.F, result.positions);
+                 const Inputs* neutral, const JobResult& job) {
+  const TransferResult& result = job.fit;
+  batch.mesh(out, in.F, job.positions);
   const std::string base = stem(out);
+  if (job.neutral_fit) {
+    batch.mesh(base + ".fit_neutral" + extension(out), in.F, job.neutral_fit->positions);
+    batch.mesh(base + ".fit_expression" + extension(out), in.F, result.positions);
+  }
   std::vector<std::string> fnames;
   for (const auto& f : opt.pipeline.filters) fnames.push_back(f.name);
 
@@ -150,7 +264,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   disp << std::setprecision(9) << "vertex,dx,dy,dz\n";
   const Points P0 = in.F.positions();
   for (int v = 0; v < in.F.n_vertices(); ++v) {
-    const Vec3 d = (result.positions.row(v) - P0.row(v)).transpose();
+    const Vec3 d = (job.positions.row(v) - P0.row(v)).transpose();
     disp << v << ',' << d.x() << ',' << d.y() << ',' << d.z() << '\n';
   }
   batch.text(base + ".displacement.csv", disp.str());
@@ -164,45 +278,34 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   j["pipeline"] = opt.pipeline.str();
   j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"guard", opt.schedule.guard}};
-  const Similarity& S = in.alignment.transform;
-  j["alignment"] = {{"method", in.alignment.method},
-                    {"scale", S.scale},
-                    {"rotation", {{S.rotation(0, 0), S.rotation(0, 1), S.rotation(0, 2)},
-                                  {S.rotation(1, 0), S.rotation(1, 1), S.rotation(1, 2)},
-                                  {S.rotation(2, 0), S.rotation(2, 1), S.rotation(2, 2)}}},
-                    {"translation", {S.translation.x(), S.translation.y(), S.translation.z()}},
-                    {"pairs", in.alignment.pairs}, {"inliers", in.alignment.inliers},
-                    {"rms_before", in.alignment.rms_before}, {"rms_after", in.alignment.rms_after}};
+  j["alignment"] = alignment_json(in.alignment);
   j["warnings"] = in.warnings;
-  json iters = json::array();
-  double search = 0, filter = 0, deform = 0, guard = 0, measure = 0;
-  for (const auto& r : result.iterations) {
-    json rej = json::object();
-    for (size_t f = 0; f < r.rejected.size(); ++f) rej[fnames[f]] = r.rejected[f];
-    iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},
-                     {"pairs_kept", r.pairs_kept}, {"rejected", rej}, {"unmatched_count", r.unmatched.size()},
-                     {"unmatched", r.unmatched}, {"rms", r.rms},
-                     {"held_back", r.held_back}, {"guard_rounds", r.guard_rounds},
-                     {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform},
-                             {"guard", r.ms_guard}, {"measure", r.ms_measure}}}});
-    search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform, guard += r.ms_guard, measure += r.ms_measure;
+  json ms = {{"load", in.ms_load}, {"align", in.ms_align}};
+  if (job.neutral_fit) {
+    json nt = {{"target", opt.target_neutral}, {"base_target", opt.base_target_neutral},
+               {"target_points", neutral->T.size()}, {"alignment", alignment_json(neutral->alignment)},
+               {"warnings", neutral->warnings}};
+    nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);
+    j["neutral_fit"] = nt;
+    j["transfer"] = opt.transfer.str();
+    ms["load"] = in.ms_load + neutral->ms_load;
+    ms["align"] = in.ms_align + neutral->ms_align;
   }
-  j["iterations"] = iters;
-  const Points& R = result.positions;
+  j["iterations"] = iterations_json(result, fnames, ms);
+  const Points& R = job.positions;
   double max_disp = 0, mean_disp = 0;
   for (int v = 0; v < R.rows(); ++v) {
     const double d = (R.row(v) - P0.row(v)).norm();
     max_disp = std::max(max_disp, d);
     mean_disp += d / R.rows();
   }
+  ms["transfer"] = job.ms_transfer;
+  ms["total"] = job.ms_total + in.ms_load + in.ms_align + (neutral ? neutral->ms_load + neutral->ms_align : 0.0);
   j["totals"] = {{"iterations", result.iterations.size()},
-                 {"cancelled", result.cancelled},
                  {"final_rms", result.iterations.empty() ? 0.0 : result.iterations.back().rms},
                  {"mean_displacement", mean_disp},
                  {"max_displacement", max_disp},
-                 {"ms", {{"load", in.ms_load}, {"align", in.ms_align}, {"search", search},
-                         {"filter", filter}, {"deform", deform}, {"guard", guard}, {"measure", measure},
-                         {"total", ms_total}}}};
+                 {"ms", ms}};
   batch.text(base + ".report.json", j.dump(1) + "\n");
 }
 

@@ -141,7 +141,13 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     std::vector<int> goal_n(R.n_vertices(), 0);
     for (size_t i = 0; i < pairs.size(); ++i)
       if (keep[i]) {
-        goal_sum[pairs[i].vertex] += T.points.row(pairs[i].target).transpose();
+        const Vec3 q = T.points.row(pairs[i].target).transpose();
+        if (options_.pull == "plane") {  // the foot of p on q's tangent plane: no sliding along it
+          const Vec3 p = P.row(pairs[i].vertex).transpose(), n = T.normals.row(pairs[i].target).transpose();
+          goal_sum[pairs[i].vertex] += p + (q - p).dot(n) * n;
+        } else {
+          goal_sum[pairs[i].vertex] += q;
+        }
         ++goal_n[pairs[i].vertex];
         ++rep.pairs_kept;
       }

@@ -12,6 +12,13 @@ struct Similarity {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Vec3 translation = Vec3::Zero();
   Vec3 apply(const Vec3& x) const { return scale * rotation * x + translation; }
+  Similarity inverse() const {
+    Similarity inv;
+    inv.scale = 1.0 / scale;
+    inv.rotation = rotation.transpose();
+    inv.translation = -(inv.scale * inv.rotation * translation);
+    return inv;
+  }
 };
 
 // Umeyama's least-squares similarity (or rigid, with_scale = false) taking src rows onto dst
@@ -31,5 +38,14 @@ struct AlignmentReport {
 // hypothesis, at least 3 pairs).
 AlignmentReport align_base_points(const Points& target, const Points& reference,
                                   const std::string& method, double inlier_ratio = 3.0);
+
+// Rigid ICP refinement of `moving` onto the vertices `fixed` (both #N by 3, one frame):
+// point-to-point, nearest vertex, keeping the `keep` fraction of closest pairs each round
+// (trimmed ICP, Chetverikov et al. 2002), since T sees more than F holds (neck, shoulders).
+// Returns the increment to compose after the current transform.
+Similarity icp_refine(const Points& moving, const Points& fixed, int iterations, double keep = 0.7);
+
+// a then b: x -> b(a(x)).
+Similarity compose(const Similarity& a, const Similarity& b);
 
 }  // namespace mimic

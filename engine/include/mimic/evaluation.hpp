@@ -15,7 +15,8 @@ struct Evaluation {
   double fit_rms = std::numeric_limits<double>::quiet_NaN();  // target points -> R (needs T)
   int flipped = 0;             // triangles of R flipped against F (against G without F)
   int self_intersections = 0;  // intersecting pairs of non-adjacent triangles in R
-  int self_intersections_reference = 0;  // the same in F (or G): what R did not introduce
+  int self_intersections_reference = 0;  // the same in F (or G)
+  int self_intersections_introduced = 0;  // pairs that intersect in R but not in F (or G)
 };
 
 // R, G, F: #V by 3 positions of `topology`'s mesh, world units. F and T may be null.

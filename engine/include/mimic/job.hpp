@@ -1,6 +1,8 @@
 #pragma once
 // One transfer from files to files: load F, T and the base points, align T to F, run the
 // scheduler, write R and its companions. The CLI's `transfer` and `bench` both run through here.
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,8 +33,18 @@ struct JobOptions {
   // none | rigid | similarity. Rigid by default: a depth camera measures true size, and a similarity
   // would scale B to A's size, fitting R to a face that does not exist.
   std::string align = "rigid";
+  int icp = 0;  // rigid ICP rounds refining the alignment on the surface (0: none)
   PipelineSpec pipeline;
   SchedulerOptions schedule;
+  // Optional: B without the expression, in any head pose, with its own base points. Then F is
+  // fitted to both (R0, R1) and `transfer` puts R0 -> R1 onto F.
+  std::string target_neutral, base_target_neutral, camera_neutral;  // camera: `camera` if empty
+  StrategySpec transfer{"displacement", {}};
+  bool track = true;  // start the expression fit from R0 (else from F)
+
+  bool has_neutral() const { return !target_neutral.empty(); }
+  // These options with the neutral target in the target's place.
+  JobOptions neutral_view() const;
 };
 
 // Loaded, validated and aligned inputs: T and the base points' r_l are in F's frame.
@@ -46,12 +58,31 @@ struct Inputs {
 };
 
 Inputs load_inputs(const JobOptions& opt);
+// Re-aligns the expression inputs onto the neutral ones: both views show B, so their stable
+// base points agree up to a rigid motion, which the robust fit finds while the points the
+// expression moved fall out as outliers. (Aligning each view to A alone cannot tell expression
+// from identity.) The result maps the expression view into F's frame through the neutral one.
+void align_to_neutral(Inputs& expression, const Inputs& neutral);
 Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec);
 
+struct JobResult {
+  TransferResult fit;                          // F fitted to T: R1
+  std::unique_ptr<TransferResult> neutral_fit;  // F fitted to the neutral target: R0, if given
+  Points positions;                            // R: R1, or the transfer of R0 -> R1 onto F
+  double ms_transfer = 0.0, ms_total = 0.0;
+  bool cancelled() const { return fit.cancelled || (neutral_fit && neutral_fit->cancelled); }
+};
+
+// Runs the fit(s) and the transfer. `neutral` is needed exactly when opt.has_neutral().
+// `before_fit` (optional) is told "neutral" or "expression" before each fit starts.
+JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs& in, const Inputs* neutral,
+                  Observer* observer = nullptr, const std::function<void(const char*)>& before_fit = {});
+
 // Adds R (`out`, its extension picks the format) and, beside it, <stem>.correspondence.csv,
-// <stem>.displacement.csv and <stem>.report.json to `batch`.
+// <stem>.displacement.csv and <stem>.report.json to `batch`; with a neutral target also the two
+// fits, <stem>.fit_neutral<ext> and <stem>.fit_expression<ext>.
 void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
-                 const TransferResult& result, double ms_total);
+                 const Inputs* neutral, const JobResult& result);
 
 // "0, 1, 8-24, 31": ascending ids with runs folded, as the slides list them.
 std::string format_ranges(const std::vector<int>& ids);

@@ -4,7 +4,9 @@
 // Position sets are #V by 3 `Points` of one topology: row i is vertex i of every mesh compared.
 // Distances are in world units, the meshes' own (the face data is in metres; converting to mm is
 // the caller's job). The fit of R to the target points is SurfaceDistance::rms
-// (surface_distance.hpp); it is not repeated here.
+// (surface_distance.hpp); it is not repeated here. Position sets of different sizes and vertex
+// ids out of range are the caller's bug (std::invalid_argument); files of different topology are
+// the user's (check_same_topology).
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,7 +31,6 @@ struct ErrorStats {
 };
 
 // Over all vertices, or over the vertex ids `subset` (a duplicate id counts twice).
-// Throws std::invalid_argument when R and G differ in row count or an id is out of range.
 ErrorStats error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr);
 
 // R moved by the rotation and translation (no scale) that best fit it onto G in the least-squares

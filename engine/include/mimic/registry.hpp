@@ -58,6 +58,7 @@ struct Registry {
   Family<Correspondence> correspondence{"correspondence"};
   Family<PairFilter> filter{"filter"};
   Family<Deformation> deformation{"deformation"};
+  Family<Transfer> transfer{"transfer"};
 };
 
 }  // namespace mimic

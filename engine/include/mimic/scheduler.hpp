@@ -22,6 +22,9 @@ struct SchedulerOptions {
   // vertices involved (and `guard_rings` rings around them) move only part of the way, halved
   // until the surface is clean. Intersections F already has are not R's doing and are left.
   bool guard = true;
+  // Where a pair pulls its vertex p: "point", to the target point q (the slides); "plane", to
+  // the foot of p on q's tangent plane (point-to-plane), which does not slide p along the surface.
+  std::string pull = "point";
   int guard_rings = 2;
 };
 

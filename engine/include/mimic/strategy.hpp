@@ -50,4 +50,15 @@ class Deformation {
                        const std::vector<Constraint>& base, const IterationContext& ctx) = 0;
 };
 
+// Puts the change R0 -> R1 (two fits of F, to B neutral and to B with the expression) onto F.
+class Transfer {
+ public:
+  virtual ~Transfer() = default;
+  // Once, on the reference F.
+  virtual void precompute(const Mesh& F) = 0;
+  // F with the expression: #V by 3. R0 and R1 are #V by 3 positions of F's topology, in F's
+  // frame. R0 == R1 must return F.
+  virtual Points apply(const Mesh& F, const Points& R0, const Points& R1) = 0;
+};
+
 }  // namespace mimic
