@@ -4,6 +4,8 @@ project(mimic VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -24,16 +26,28 @@ foreach(lib cholmod amd colamd camd ccolamd suitesparseconfig)
   list(APPEND CHOLMOD_LIBRARIES ${SS_${lib}})
 endforeach()
 
-# ---- engine: mesh, target, registry, scheduler, I/O --------------------------
+# ---- engine: mesh, target, registry, scheduler, I/O, plugin loader ------------
+# A shared library: the mimic program and every plugin it dlopens (docs/plugins.md) must share
+# one copy of the engine, with its code, type information and the registry the program passes
+# to plugins. A static engine would be copied into each plugin as well.
 file(GLOB MIMIC_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*.cpp)
-add_library(mimic_engine ${MIMIC_ENGINE_SOURCES})
+add_library(mimic_engine SHARED ${MIMIC_ENGINE_SOURCES})
+add_library(mimic::engine ALIAS mimic_engine)
+set_target_properties(mimic_engine PROPERTIES
+  EXPORT_NAME engine
+  INSTALL_RPATH_USE_LINK_PATH TRUE
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_include_directories(mimic_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(mimic_engine PUBLIC cxx_std_17)
 target_link_libraries(mimic_engine
   PUBLIC Eigen3::Eigen OpenMeshCore OpenMP::OpenMP_CXX
-  PRIVATE flann::flann_cpp nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE flann::flann_cpp nlohmann_json::nlohmann_json PNG::PNG ${CMAKE_DL_LIBS})
 target_compile_definitions(mimic_engine PUBLIC _USE_MATH_DEFINES)
+# Calls inside the engine need not go through the PLT as if a plugin could replace them.
+target_compile_options(mimic_engine PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 
 # ---- plugins: one file per strategy, a folder per family ---------------------
 file(GLOB MIMIC_PLUGIN_SOURCES CONFIGURE_DEPENDS plugins/*.cpp plugins/*/*.cpp)
@@ -48,6 +62,34 @@ target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRAR
 file(GLOB MIMIC_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mimic ${MIMIC_CLI_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Installed, mimic finds libmimic_engine in ../lib beside it (the build tree uses build paths).
+set_target_properties(mimic PROPERTIES
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}"
+  INSTALL_RPATH_USE_LINK_PATH TRUE)
+
+# ---- install and the CMake package: find_package(mimic) gives mimic::engine ----
+# `cmake --install build [--prefix P]` puts bin/mimic, lib/libmimic_engine.so, include/mimic/
+# and lib/cmake/mimic/ in place. The build tree is a package too: -Dmimic_DIR=<build dir>.
+set(MIMIC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mimic)
+install(TARGETS mimic_engine EXPORT mimicTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS mimic RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY engine/include/mimic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT mimicTargets NAMESPACE mimic:: DESTINATION ${MIMIC_CMAKE_DIR})
+export(EXPORT mimicTargets NAMESPACE mimic:: FILE ${PROJECT_BINARY_DIR}/mimicTargets.cmake)
+file(STRINGS engine/include/mimic/plugin.hpp MIMIC_PLUGIN_ABI_VERSION
+  REGEX "^#define MIMIC_PLUGIN_ABI_VERSION [0-9]+$")
+string(REGEX REPLACE "[^0-9]" "" MIMIC_PLUGIN_ABI_VERSION "${MIMIC_PLUGIN_ABI_VERSION}")
+# One mimicConfig.cmake serves both: it only finds the public dependencies and includes the
+# mimicTargets.cmake beside it.
+configure_package_config_file(cmake/mimicConfig.cmake.in ${PROJECT_BINARY_DIR}/mimicConfig.cmake
+  INSTALL_DESTINATION ${MIMIC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mimicConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mimicConfig.cmake ${PROJECT_BINARY_DIR}/mimicConfigVersion.cmake
+  DESTINATION ${MIMIC_CMAKE_DIR})
 
 # ---- tests -------------------------------------------------------------------
 include(CTest)

@@ -154,6 +154,7 @@ Command add_bench(CLI::App& app, Globals& g) {
                                    std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
                                    "--step", st->schedule.step, "--radius-edges", std::to_string(st->schedule.radius_edges)});
           if (!st->schedule.guard) args.push_back("--no-guard");
+          args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings), "--pull", st->schedule.pull});
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
           if (code != 0) {

@@ -62,6 +62,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(CLI::IsMember({"linear", "full", "slides"}))->capture_default_str();
   cmd.add_option("--pull", s.pull, "where a pair pulls its vertex: point (to q) or plane (to q's tangent plane)")
       ->check(CLI::IsMember({"point", "plane"}))->capture_default_str();
+  cmd.add_option("--guard-rings", s.guard_rings, "rings of neighbours the guard holds back with a crossing vertex")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
 }
 

@@ -4,10 +4,32 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "builtin.hpp"
 #include "commands.hpp"
+#include "mimic/plugin.hpp"
+
+namespace {
+
+// Plugins named by MIMIC_PLUGIN_PATH, then by each --plugin, in order (docs/plugins.md).
+void load_plugins(mimic::cli::Globals& g, const std::vector<std::string>& given) {
+  std::vector<std::string> libs;
+  if (const char* env = std::getenv("MIMIC_PLUGIN_PATH")) libs = mimic::plugin_path_libraries(env);
+  libs.insert(libs.end(), given.begin(), given.end());
+  for (const auto& lib : libs) {
+    const mimic::LoadedPlugin p = mimic::load_plugin(lib, g.registry);
+    if (p.strategies.empty() && !g.quiet) std::cerr << "mimic: warning: " << lib << ": plugin registers no strategy\n";
+    if (g.verbose) {
+      std::cerr << "mimic: plugin " << p.name << " " << p.version << " (" << lib << "):";
+      for (size_t i = 0; i < p.strategies.size(); ++i) std::cerr << (i ? ", " : " ") << p.strategies[i];
+      std::cerr << "\n";
+    }
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Spin-waiting OpenMP threads slow the serial code between parallel regions on 2 shared cores.
@@ -19,6 +41,12 @@ int main(int argc, char** argv) {
   app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", g.verbose, "more detail on stderr");
+  std::vector<std::string> plugins;
+  app.add_option("--plugin", plugins,
+                 "load strategies from a plugin library (repeatable); MIMIC_PLUGIN_PATH lists more, "
+                 "':'-separated files or directories")
+      ->type_name("LIB")
+      ->allow_extra_args(false);
   std::vector<cli::Command> commands;
   try {
     register_builtin_plugins(g.registry);
@@ -39,6 +67,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (g.threads > 0) omp_set_num_threads(g.threads);
+  try {
+    load_plugins(g, plugins);
+  } catch (const InputError& e) {
+    std::cerr << "mimic: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mimic: internal error: " << e.what() << "\n";
+    return 1;
+  }
   for (const auto& c : commands) {
     if (!c.app->parsed()) continue;
     try {

@@ -5,6 +5,12 @@ namespace mimic {
 // One declaration and one call per strategy, so that none can be lost by the linker.
 StrategyInfo<Correspondence> ratio_info();
 StrategyInfo<PairFilter> crossing_info();
+StrategyInfo<Correspondence> closest_info();
+StrategyInfo<Correspondence> normal_info();
+StrategyInfo<PairFilter> distance_info();
+StrategyInfo<PairFilter> normal_angle_info();
+StrategyInfo<PairFilter> one_to_one_info();
+StrategyInfo<PairFilter> boundary_info();
 StrategyInfo<Deformation> laplacian_info();
 StrategyInfo<Transfer> displacement_info();
 StrategyInfo<Transfer> deformation_transfer_info();
@@ -12,6 +18,12 @@ StrategyInfo<Transfer> deformation_transfer_info();
 void register_builtin_plugins(Registry& r) {
   r.correspondence.add(ratio_info());
   r.filter.add(crossing_info());
+  r.correspondence.add(closest_info());
+  r.correspondence.add(normal_info());
+  r.filter.add(distance_info());
+  r.filter.add(normal_angle_info());
+  r.filter.add(one_to_one_info());
+  r.filter.add(boundary_info());
   r.deformation.add(laplacian_info());
   r.transfer.add(displacement_info());
   r.transfer.add(deformation_transfer_info());

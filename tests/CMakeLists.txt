@@ -9,3 +9,6 @@ target_compile_definitions(mimic_tests PRIVATE
 add_dependencies(mimic_tests mimic)
 include(doctest)
 doctest_discover_tests(mimic_tests)
+
+# Plugins from outside: examples/plugin built against this build tree and a staged install.
+add_subdirectory(plugin)

@@ -1,0 +1,112 @@
+// The face job end to end on a shared case, and the face-specific bad inputs. Tests that need
+// ../shared/data/faces say they were skipped where it is absent.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "helpers.hpp"
+#include "png_writer.hpp"
+
+using namespace mimic::test;
+
+namespace {
+const char* kCase = "/c01_jaw_open_A-id0_B-id1";
+
+std::string transfer_args(const std::string& c, const std::string& out, const std::string& target,
+                          const std::string& camera, const std::string& base_target) {
+  return "-q transfer -r " + c + "/A_neutral.obj -t " + target + " --camera " + camera + " --base-ref " + c +
+         "/A_landmarks.txt --base-target " + base_target + " -o " + out;
+}
+}  // namespace
+
+TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing, without crossing itself") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  const std::string out = temp_dir() + "/bench";
+  const auto r = run_mimic("-q bench --cases " + faces + kCase + " --targets clean noisy -o " + out);
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(read_file(out + ".json"));
+  REQUIRE(j["rows"].size() == 4);  // do-nothing and the seed, clean and noisy
+  for (const char* kind : {"clean", "noisy"}) {
+    double nothing = -1, seed = -1;
+    for (const auto& row : j["rows"]) {
+      if (row["target"] != kind) continue;
+      if (row["pipeline"] == "do-nothing") nothing = row["fit"]["mean_mm"];
+      else {
+        seed = row["fit"]["mean_mm"];
+        CHECK(row["transfer"]["self_intersections_introduced"] == 0);
+        CHECK(row["transfer"]["flipped_triangles"] == 0);
+        CHECK(row["ms"]["search"].get<double>() > 0);
+      }
+    }
+    CAPTURE(kind);
+    CHECK(seed > 0);
+    CHECK(seed < nothing);
+  }
+  CHECK(read_file(out + ".md").find("| c01_jaw_open_A-id0_B-id1 | clean | do-nothing |") != std::string::npos);
+}
+
+TEST_CASE("faces: bad depth inputs give one clear message and exit 2") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  const std::string c = faces + kCase, d = temp_dir(), out = d + "/R.obj";
+  auto expect = [&](const std::string& args, const std::string& needle) {
+    const auto r = run_mimic(args);
+    CAPTURE(args);
+    CAPTURE(r.out);
+    CHECK(r.code == 2);
+    CHECK(r.out.find(needle) != std::string::npos);
+    CHECK_FALSE(exists(out));
+  };
+  write_png(d + "/eight.png", 640, 480, 8, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 100));
+  expect(transfer_args(c, out, d + "/eight.png", c + "/camera.json", c + "/B_landmarks.txt"), "8-bit");
+  write_png(d + "/zeros.png", 640, 480, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 0));
+  expect(transfer_args(c, out, d + "/zeros.png", c + "/camera.json", c + "/B_landmarks.txt"), "no valid depth");
+  write_file(d + "/camera.json", R"({"fy": 525, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480, "depth_scale": 0.001})");
+  expect(transfer_args(c, out, c + "/B_expr_depth.png", d + "/camera.json", c + "/B_landmarks.txt"), "fx");
+  std::string pixels;
+  for (int l = 0; l < 32; ++l) pixels += std::to_string(300 + l) + " " + (l == 5 ? "900" : "200") + "\n";
+  write_file(d + "/pixels.txt", pixels);
+  expect(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", d + "/pixels.txt"), "outside the 640x480 image");
+  expect("-q transfer -r " + c + "/A_neutral.obj -t " + c + "/B_expr_depth.png --base-ref " + c +
+             "/A_landmarks.txt --base-target " + c + "/B_landmarks.txt -o " + out,
+         "needs --camera");
+}
+
+TEST_CASE("faces: base points as pixels are looked up in the depth image") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  // The shared B landmarks, projected to pixels with the case's camera (fx = fy = 525).
+  const std::string c = faces + kCase, d = temp_dir();
+  std::ifstream in(c + "/B_landmarks.txt");
+  std::string line, pixels;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    int i, v, vis;
+    std::string name;
+    double x, y, z;
+    s >> i >> name >> v >> vis >> x >> y >> z;
+    pixels += std::to_string(525 * x / z + 319.5) + " " + std::to_string(525 * y / z + 239.5) + "\n";
+  }
+  write_file(d + "/pixels.txt", pixels);
+  const auto r = run_mimic(transfer_args(c, d + "/R.obj", c + "/B_expr_depth.png", c + "/camera.json", d + "/pixels.txt") +
+                           " -k 1");
+  CAPTURE(r.out);
+  CHECK(r.code == 0);
+  const auto rep = nlohmann::json::parse(read_file(d + "/R.report.json"));
+  CHECK(rep["inputs"]["base_points_usable"].get<int>() >= 30);
+  CHECK(rep["alignment"]["rms_after"].get<double>() < 0.01);  // as good as with the 3D points
+}
