@@ -92,6 +92,7 @@ Command add_bench(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("bench", "run pipelines over case folders and tabulate errors and times");
   struct State {
     std::vector<std::string> cases, pipelines{"ratio+crossing+laplacian"}, kinds{"clean", "noisy"};
+    std::vector<std::string> transfers{"fit"};
     std::string out = "bench", keep;
     std::string align = "rigid";
     SchedulerOptions schedule;
@@ -101,6 +102,9 @@ Command add_bench(CLI::App& app, Globals& g) {
   cmd->add_option("--cases", st->cases, "case folders, or folders of them (the ../shared/data/faces layout)")->required();
   cmd->add_option("-p,--pipeline", st->pipelines, "pipelines corr+filter+...+deform; repeat for several")->capture_default_str();
   cmd->add_option("--targets", st->kinds, "which targets: clean, noisy")->check(CLI::IsMember({"clean", "noisy"}))->capture_default_str();
+  cmd->add_option("--transfer", st->transfers,
+                  "modes: fit (R = the fit to T), or a transfer strategy run on the case's neutral image too")
+      ->capture_default_str();
   cmd->add_option("-o,--out", st->out, "writes <out>.md and <out>.json")->capture_default_str();
   cmd->add_option("--keep", st->keep, "keep each result mesh (and its report) in this folder");
   cmd->add_option("--align", st->align, "alignment for every run")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
@@ -109,6 +113,8 @@ Command add_bench(CLI::App& app, Globals& g) {
 
   return {cmd, [&g, st] {
     for (const auto& p : st->pipelines) make_pipeline(g.registry, PipelineSpec::parse(p));  // fail early
+    for (const auto& t : st->transfers)
+      if (t != "fit") g.registry.transfer.create(StrategySpec::parse(t));
     const std::vector<std::string> cases = find_cases(st->cases);
     const std::string self = fs::read_symlink("/proc/self/exe").string();
     const fs::path work = st->keep.empty() ? fs::temp_directory_path() / ("mimic-bench-" + std::to_string(getpid()))
@@ -143,9 +149,11 @@ Command add_bench(CLI::App& app, Globals& g) {
         Row none{name, kind, "do-nothing"};
         judge(none, F);
         rows.push_back(none);
-        for (const auto& p : st->pipelines) {
-          Row r{name, kind, p};
-          const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]))).string();
+        for (const auto& p : st->pipelines)
+        for (const auto& t : st->transfers) {
+          Row r{name, kind, t == "fit" ? p : p + " => " + t};
+          const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]) + "-" +
+                                            std::to_string(&t - &st->transfers[0]))).string();
           std::vector<std::string> args{self, "-q"};
           if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
           args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
@@ -153,6 +161,9 @@ Command add_bench(CLI::App& app, Globals& g) {
                                    "--align", st->align, "-o", stem + ".obj", "-k",
                                    std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
                                    "--step", st->schedule.step, "--radius-edges", std::to_string(st->schedule.radius_edges)});
+          if (t != "fit")
+            args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
+                                     dir + "/B_landmarks_neutral.txt", "--transfer", t});
           if (!st->schedule.guard) args.push_back("--no-guard");
           args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings), "--pull", st->schedule.pull});
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});

@@ -12,6 +12,8 @@ StrategyInfo<PairFilter> normal_angle_info();
 StrategyInfo<PairFilter> one_to_one_info();
 StrategyInfo<PairFilter> boundary_info();
 StrategyInfo<Deformation> laplacian_info();
+StrategyInfo<Deformation> arap_info();
+StrategyInfo<Deformation> graph_info();
 StrategyInfo<Transfer> displacement_info();
 StrategyInfo<Transfer> deformation_transfer_info();
 
@@ -25,6 +27,8 @@ void register_builtin_plugins(Registry& r) {
   r.filter.add(one_to_one_info());
   r.filter.add(boundary_info());
   r.deformation.add(laplacian_info());
+  r.deformation.add(arap_info());
+  r.deformation.add(graph_info());
   r.transfer.add(displacement_info());
   r.transfer.add(deformation_transfer_info());
 }
