@@ -6,11 +6,22 @@
 #include <sstream>
 #include <string>
 
+#include "builtin.hpp"
 #include "mimic/base_points.hpp"
 #include "mimic/mesh.hpp"
 #include "mimic/target.hpp"
 
 namespace mimic::test {
+
+// The built-in strategies, registered once for all tests.
+inline Registry& registry() {
+  static Registry r = [] {
+    Registry x;
+    register_builtin_plugins(x);
+    return x;
+  }();
+  return r;
+}
 
 // A w x h grid in the z = 0 plane with spacing `step`, two triangles per cell.
 inline Mesh grid(int w, int h, double step = 1.0) {

@@ -11,14 +11,7 @@ using namespace mimic;
 
 namespace {
 
-Registry& registry() {
-  static Registry r = [] {
-    Registry x;
-    register_builtin_plugins(x);
-    return x;
-  }();
-  return r;
-}
+using test::registry;
 
 std::unique_ptr<Deformation> make(const std::string& spec, const Mesh& F) {
   auto d = registry().deformation.create(StrategySpec::parse(spec));

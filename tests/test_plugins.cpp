@@ -8,14 +8,7 @@ using namespace mimic;
 
 namespace {
 
-Registry& registry() {
-  static Registry r = [] {
-    Registry x;
-    register_builtin_plugins(x);
-    return x;
-  }();
-  return r;
-}
+using test::registry;
 
 IterationContext context(const test::SmallCase& c, const PointIndex& mesh_index, double radius) {
   IterationContext ctx;

@@ -11,14 +11,7 @@ using namespace mimic;
 
 namespace {
 
-Registry& registry() {
-  static Registry r = [] {
-    Registry x;
-    register_builtin_plugins(x);
-    return x;
-  }();
-  return r;
-}
+using test::registry;
 
 // A target of the given points, every normal +z (the grids' own normal) unless given.
 Target cloud(const std::vector<Vec3>& pts, const std::vector<Vec3>& normals = {}) {

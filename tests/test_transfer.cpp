@@ -8,14 +8,7 @@ using namespace mimic;
 
 namespace {
 
-Registry& registry() {
-  static Registry r = [] {
-    Registry x;
-    register_builtin_plugins(x);
-    return x;
-  }();
-  return r;
-}
+using test::registry;
 
 // A: the curved 12 x 12 grid. B = A + a smooth identity offset (a broad bump); the expression
 // is a local smooth displacement, the same on both (as the ICT model's expressions are).
