@@ -67,19 +67,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (g.threads > 0) omp_set_num_threads(g.threads);
-  try {
-    load_plugins(g, plugins);
-  } catch (const InputError& e) {
-    std::cerr << "mimic: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mimic: internal error: " << e.what() << "\n";
-    return 1;
-  }
-  for (const auto& c : commands) {
-    if (!c.app->parsed()) continue;
+  // The one place errors become exit codes: bad input 2, anything else 1.
+  auto guarded = [](auto&& run) -> int {
     try {
-      return c.run();
+      return run();
     } catch (const InputError& e) {
       std::cerr << "mimic: error: " << e.what() << "\n";
       return 2;
@@ -87,6 +78,9 @@ int main(int argc, char** argv) {
       std::cerr << "mimic: internal error: " << e.what() << "\n";
       return 1;
     }
-  }
+  };
+  if (const int code = guarded([&] { return load_plugins(g, plugins), 0; })) return code;
+  for (const auto& c : commands)
+    if (c.app->parsed()) return guarded(c.run);
   return 2;
 }

@@ -132,18 +132,25 @@ class GraphDeformation final : public Deformation {
     // Nodes: geodesic farthest-point sampling until every vertex is within r_ of a node.
     // Deterministic (ties go to the lowest index); each connected component gets its own nodes,
     // and geodesic rather than Euclidean distance keeps the lips' nodes apart.
+    // The farthest vertex comes from a max-heap with stale entries skipped (distances only
+    // shrink), so sampling stays O(n log n) on large meshes.
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> nearest(n, inf);
     std::vector<int> touched;
+    using Far = std::pair<double, int>;
+    auto farther = [](const Far& a, const Far& b) { return a.first < b.first || (a.first == b.first && a.second > b.second); };
+    std::priority_queue<Far, std::vector<Far>, decltype(farther)> heap(farther);
+    for (int v = 0; v < n; ++v) heap.push({inf, v});
     node_vertex_.clear();
-    for (;;) {
-      int far = -1;
-      for (int v = 0; v < n; ++v)
-        if (far < 0 || nearest[v] > nearest[far]) far = v;
-      if (far < 0 || nearest[far] < r_) break;
+    while (!heap.empty()) {
+      const auto [dist, far] = heap.top();
+      heap.pop();
+      if (dist != nearest[far]) continue;  // stale
+      if (dist < r_) break;
       node_vertex_.push_back(far);
       touched.clear();
       dijkstra(g, far, inf, nearest, touched);
+      for (int v : touched) heap.push({nearest[v], v});
     }
     const int nn = static_cast<int>(node_vertex_.size());
 

@@ -20,7 +20,7 @@ set_tests_properties(plugin_example_build-tree PROPERTIES FIXTURES_SETUP mimic_e
 
 # The CLI cases: doctest, one CTest test each, all needing the example built.
 add_executable(mimic_plugin_tests ../main.cpp test_plugin_loading.cpp)
-target_link_libraries(mimic_plugin_tests PRIVATE mimic_engine doctest::doctest nlohmann_json::nlohmann_json)
+target_link_libraries(mimic_plugin_tests PRIVATE mimic_plugins doctest::doctest nlohmann_json::nlohmann_json)
 target_compile_definitions(mimic_plugin_tests PRIVATE
   MIMIC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MIMIC_EXE="$<TARGET_FILE:mimic>"
