@@ -20,7 +20,7 @@ Target read_target(const std::string& path);
 
 // Reference base points: lines "i name vertex x y z", or "x y z", or one vertex id. A position
 // that is not on a vertex of F (within 1e-6 of its bounding-box diagonal) is a fixed anchor.
-// Target base points: "i name vertex visible x y z" (NaN or visible=0 ... see io.cpp), or "x y z".
+// Target base points: "i name vertex visible x y z" (NaN or visible = 0: missing), or "x y z".
 // '#' starts a comment.
 void read_reference_base(const std::string& path, const Mesh& F, BasePoints& out);
 // With `pixels`, rows "u v" are accepted and stored there (#L by 2, NaN elsewhere) for the
