@@ -1,5 +1,7 @@
 #pragma once
 // Small builders shared by the tests.
+#include <doctest/doctest.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -8,6 +10,7 @@
 
 #include "builtin.hpp"
 #include "mimic/base_points.hpp"
+#include "mimic/error.hpp"
 #include "mimic/mesh.hpp"
 #include "mimic/target.hpp"
 
@@ -89,10 +92,11 @@ struct RunResult {
   int code = -1;
   std::string out;  // stdout and stderr together
 };
-// Runs the mimic executable with `args` (a shell-quoted string).
-inline RunResult run_mimic(const std::string& args) {
+// Runs the mimic executable with `args` (a shell-quoted string). MIMIC_PLUGIN_PATH is unset
+// unless `env` ("VAR=value ...") sets it, so a user's plugins cannot change a test.
+inline RunResult run_mimic(const std::string& args, const std::string& env = "") {
   RunResult r;
-  const std::string cmd = std::string(MIMIC_EXE) + " " + args + " 2>&1";
+  const std::string cmd = "env -u MIMIC_PLUGIN_PATH " + env + " " + std::string(MIMIC_EXE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   char buf[4096];
@@ -102,6 +106,54 @@ inline RunResult run_mimic(const std::string& args) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+inline bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// The message of the InputError `f` throws; fails the check (and returns "") if it throws none.
+template <class F>
+std::string input_error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  FAIL_CHECK("no InputError thrown");
+  return "";
+}
+
+// Files for a generic CLI run, not the bundled one: a bumpy 10 x 10 grid OBJ, a cloud 0.3
+// above it shifted by 0.1 in x (with +z normals if `normals`), and four base points by vertex id.
+struct GridCase {
+  std::string dir = temp_dir();
+  std::string ref = dir + "/F.obj", cloud = dir + "/T.xyz", bref = dir + "/bref.txt", btgt = dir + "/btgt.txt",
+              out = dir + "/out/R.ply";
+  explicit GridCase(bool normals = false) {
+    std::string obj, xyz;
+    const int n = 10;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double z = 0.05 * ((x - 4.5) * (x - 4.5) + (y - 4.5) * (y - 4.5));
+        obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+        xyz += std::to_string(x + 0.1) + " " + std::to_string(y) + " " + std::to_string(z + 0.3) +
+               (normals ? " 0 0 1\n" : "\n");
+      }
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        const int a = y * n + x + 1, b = a + 1, c = a + n, d = c + 1;
+        obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(d) + "\n";
+        obj += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + "\n";
+      }
+    write_file(ref, obj);
+    write_file(cloud, xyz);
+    write_file(bref, "11\n18\n81\n88\n");
+    write_file(btgt, "1.1 1 0.945\n8.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
+  }
+  // A quiet transfer of this case with `extra` options.
+  std::string args(const std::string& extra = "") const {
+    return "-q transfer -r " + ref + " -t " + cloud + " --base-ref " + bref + " --base-target " + btgt + " -o " + out +
+           " --radius 1.2 " + extra;
+  }
+};
 
 // The shared face data, or "" where ../shared is absent (tests then say they skipped).
 inline std::string shared_faces() {

@@ -12,36 +12,7 @@ using mimic::test::write_file;
 
 namespace {
 
-// A generic case, not the bundled one: a bumpy grid OBJ, a cloud slightly above it, vertex ids.
-struct CliCase {
-  std::string dir = mimic::test::temp_dir();
-  std::string ref = dir + "/F.obj", cloud = dir + "/T.xyz", bref = dir + "/bref.txt", btgt = dir + "/btgt.txt",
-              out = dir + "/out/R.ply";
-  CliCase() {
-    std::string obj, xyz;
-    const int n = 10;
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const double z = 0.05 * ((x - 4.5) * (x - 4.5) + (y - 4.5) * (y - 4.5));
-        obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
-        xyz += std::to_string(x + 0.1) + " " + std::to_string(y) + " " + std::to_string(z + 0.3) + "\n";
-      }
-    for (int y = 0; y + 1 < n; ++y)
-      for (int x = 0; x + 1 < n; ++x) {
-        const int a = y * n + x + 1, b = a + 1, c = a + n, d = c + 1;
-        obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(d) + "\n";
-        obj += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + "\n";
-      }
-    write_file(ref, obj);
-    write_file(cloud, xyz);
-    write_file(bref, "11\n18\n81\n88\n");
-    write_file(btgt, "1.1 1 0.945\n8.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
-  }
-  std::string args(const std::string& extra = "") const {
-    return "-q transfer -r " + ref + " -t " + cloud + " --base-ref " + bref + " --base-target " + btgt + " -o " + out +
-           " --radius 1.2 " + extra;
-  }
-};
+using CliCase = mimic::test::GridCase;
 
 void expect_error(const std::string& args, const std::string& needle, const std::string& out) {
   CAPTURE(args);

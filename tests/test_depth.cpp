@@ -16,19 +16,8 @@ using mimic::test::write_png;
 
 namespace {
 
-// The message of the InputError `f` throws; fails the check (and returns "") if it throws none.
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  FAIL_CHECK("no InputError thrown");
-  return "";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using test::contains;
+using test::input_error_of;
 
 void write_depth_png(const std::string& path, const DepthImage& d, bool interlaced = false) {
   write_png(path, d.width, d.height, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(d.z.begin(), d.z.end()), interlaced);

@@ -18,19 +18,8 @@ using namespace mimic;
 
 namespace {
 
-// The message of the InputError `f` throws; fails the check (and returns "") if it throws none.
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  FAIL_CHECK("no InputError thrown");
-  return "";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using test::contains;
+using test::input_error_of;
 
 // A grid of spacing 0.01 lifted into a bump (a height field: it cannot cross itself), so that
 // nothing relies on flat geometry.

@@ -148,17 +148,9 @@ class Arap final : public Deformation {
     if (n != rest_.rows()) throw std::logic_error("arap: solve on a mesh other than the precomputed one");
 
     // The soft terms: fixed for this solve, so the matrix is factored once here.
-    Eigen::VectorXd diag = Eigen::VectorXd::Constant(n, stay_ * stay_);
-    Eigen::MatrixXd soft = stay_ * stay_ * Eigen::MatrixXd(P);
-    auto add = [&](const std::vector<Constraint>& cs, double w) {
-      for (const Constraint& c : cs) {
-        const double w2 = w * w * c.weight;
-        diag[c.vertex] += w2;
-        soft.row(c.vertex) += w2 * c.position.transpose();
-      }
-    };
-    add(pairs, w_);
-    add(base, wb_);
+    const SoftTerms terms = soft_terms(P, pairs, w_, base, wb_, stay_);
+    const Eigen::VectorXd& diag = terms.diag;
+    const Eigen::MatrixXd& soft = terms.rhs;
     for (int i = 0; i < n; ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + diag[i];
     solver_.factorize(A_);
     if (solver_.info() != Eigen::Success)

@@ -87,17 +87,9 @@ class Laplacian final : public Deformation {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
     const int n = R.n_vertices();
-    Eigen::VectorXd diag = Eigen::VectorXd::Constant(n, stay_ * stay_);
-    Eigen::MatrixXd rhs = Ltdelta_ + stay_ * stay_ * Eigen::MatrixXd(P);
-    auto add = [&](const std::vector<Constraint>& cs, double w) {
-      for (const Constraint& c : cs) {
-        const double w2 = w * w * c.weight;
-        diag[c.vertex] += w2;
-        rhs.row(c.vertex) += w2 * c.position.transpose();
-      }
-    };
-    add(pairs, w_);
-    add(base, wb_);
+    const SoftTerms soft = soft_terms(P, pairs, w_, base, wb_, stay_);
+    const Eigen::VectorXd& diag = soft.diag;
+    const Eigen::MatrixXd rhs = Ltdelta_ + soft.rhs;
     for (int i = 0; i < n; ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + diag[i];
     solver_.factorize(A_);
     if (solver_.info() != Eigen::Success)

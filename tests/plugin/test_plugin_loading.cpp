@@ -18,51 +18,16 @@ namespace {
 
 const std::string example = MIMIC_EXAMPLE_PLUGIN;
 
-// Runs mimic with `args`; MIMIC_PLUGIN_PATH is unset unless `env` sets it ("VAR=value ...").
 mimic::test::RunResult run(const std::string& args, const std::string& env = "") {
-  mimic::test::RunResult r;
-  const std::string cmd = "env -u MIMIC_PLUGIN_PATH " + env + " " + MIMIC_EXE + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return mimic::test::run_mimic(args, env);
 }
 
-bool has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
+using mimic::test::contains;
 
-// A bumpy 10 x 10 grid and a cloud 0.3 above it, with normals (+z, as the grid's).
-struct Case {
-  std::string dir = mimic::test::temp_dir();
-  std::string ref = dir + "/F.obj", cloud = dir + "/T.xyz", bref = dir + "/bref.txt", btgt = dir + "/btgt.txt",
-              out = dir + "/out/R.ply";
-  Case() {
-    std::string obj, xyz;
-    const int n = 10;
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const double z = 0.05 * ((x - 4.5) * (x - 4.5) + (y - 4.5) * (y - 4.5));
-        obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
-        xyz += std::to_string(x + 0.1) + " " + std::to_string(y) + " " + std::to_string(z + 0.3) + " 0 0 1\n";
-      }
-    for (int y = 0; y + 1 < n; ++y)
-      for (int x = 0; x + 1 < n; ++x) {
-        const int a = y * n + x + 1, b = a + 1, c = a + n, d = c + 1;
-        obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(d) + "\n";
-        obj += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + "\n";
-      }
-    write_file(ref, obj);
-    write_file(cloud, xyz);
-    write_file(bref, "11\n18\n81\n88\n");
-    write_file(btgt, "1.1 1 0.945\n8.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
-  }
-  std::string transfer(const std::string& extra) const {
-    return "-q transfer -r " + ref + " -t " + cloud + " --base-ref " + bref + " --base-target " + btgt + " -o " + out +
-           " --radius 1.2 --filter none " + extra;
-  }
+// The CLI tests' grid case, with +z normals on the cloud (as the grid's).
+struct Case : mimic::test::GridCase {
+  Case() : GridCase(true) {}
+  std::string transfer(const std::string& extra) const { return args("--filter none " + extra); }
 };
 
 // One clear message naming `needles`, exit code 2, and `out` (if given) not written.
@@ -70,8 +35,8 @@ void expect_error(const mimic::test::RunResult& r, std::initializer_list<std::st
                   const std::string& out = "") {
   CAPTURE(r.out);
   CHECK(r.code == 2);
-  CHECK(has(r.out, "mimic: error: "));
-  for (const auto& n : needles) CHECK(has(r.out, n));
+  CHECK(contains(r.out, "mimic: error: "));
+  for (const auto& n : needles) CHECK(contains(r.out, n));
   CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 3);
   if (!out.empty()) CHECK_FALSE(exists(out));
 }
@@ -83,11 +48,11 @@ TEST_CASE("plugin: --plugin adds the example's strategy to mimic list, beside th
   const auto r = run("--plugin " + example + " list correspondence");
   CAPTURE(r.out);
   CHECK(r.code == 0);
-  CHECK(has(r.out, "example_nearest"));
-  CHECK(has(r.out, "max_angle (float, default 60)"));
-  CHECK(has(r.out, "skip_border (bool, default false)"));
-  CHECK(has(r.out, "ratio"));
-  CHECK_FALSE(has(run("list correspondence").out, "example_nearest"));  // not without the plugin
+  CHECK(contains(r.out, "example_nearest"));
+  CHECK(contains(r.out, "max_angle (float, default 60)"));
+  CHECK(contains(r.out, "skip_border (bool, default false)"));
+  CHECK(contains(r.out, "ratio"));
+  CHECK_FALSE(contains(run("list correspondence").out, "example_nearest"));  // not without the plugin
 }
 
 TEST_CASE("plugin: a transfer runs with the plugin's correspondence strategy") {
@@ -98,7 +63,7 @@ TEST_CASE("plugin: a transfer runs with the plugin's correspondence strategy") {
   const std::string stem = c.dir + "/out/R";
   REQUIRE(exists(stem + ".ply"));
   const auto report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
-  CHECK(has(report.dump(), "example_nearest"));
+  CHECK(contains(report.dump(), "example_nearest"));
   REQUIRE(report["iterations"].size() == 6);
   CHECK(report["iterations"].back()["pairs_kept"].get<int>() > 50);
   CHECK(report["totals"]["final_rms"].get<double>() < report["iterations"][0]["rms"].get<double>());
@@ -126,15 +91,15 @@ TEST_CASE("plugin: MIMIC_PLUGIN_PATH takes files and directories, and --verbose 
       continue;
     }
     CHECK(r.code == 0);
-    CHECK(has(r.out, "example_nearest"));
-    CHECK(has(r.out, "mimic: plugin example 1.0 ("));
-    CHECK(has(r.out, "correspondence example_nearest"));
+    CHECK(contains(r.out, "example_nearest"));
+    CHECK(contains(r.out, "mimic: plugin example 1.0 ("));
+    CHECK(contains(r.out, "correspondence example_nearest"));
   }
   // A bare file name is the file in the current directory, not a search of the library path.
   const auto r = run("--plugin libmimic_example.so list correspondence", "--chdir=" + dir);
   CAPTURE(r.out);
   CHECK(r.code == 0);
-  CHECK(has(r.out, "example_nearest"));
+  CHECK(contains(r.out, "example_nearest"));
 }
 
 TEST_CASE("plugin: a library that is missing or not a plugin is one error naming it, exit 2") {
@@ -161,7 +126,7 @@ TEST_CASE("plugin: a plugin built for another ABI version is refused, not called
   const std::string ours = std::to_string(MIMIC_PLUGIN_ABI_VERSION), theirs = std::to_string(MIMIC_PLUGIN_ABI_VERSION + 1);
   expect_error(r, {wrong, "plugin built for plugin ABI version " + theirs + ", this mimic speaks version " + ours,
                    "rebuild the plugin"});
-  CHECK_FALSE(has(r.out, "the loader called"));
+  CHECK_FALSE(contains(r.out, "the loader called"));
 }
 
 TEST_CASE("plugin: a strategy name registered twice is one error naming the library, exit 2") {

@@ -50,6 +50,26 @@ class Deformation {
                        const std::vector<Constraint>& base, const IterationContext& ctx) = 0;
 };
 
+// The soft positional terms a quadratic deformation adds to its normal equations: per vertex,
+// diag = stay^2 + the sum of w^2 * weight over its constraints, and rhs (#V by 3) = stay^2 * P
+// + the same weights times the constraint positions. P: R's current positions, #V by 3.
+struct SoftTerms {
+  Eigen::VectorXd diag;
+  Eigen::MatrixXd rhs;
+};
+inline SoftTerms soft_terms(const Points& P, const std::vector<Constraint>& pairs, double w,
+                            const std::vector<Constraint>& base, double w_base, double stay) {
+  SoftTerms t{Eigen::VectorXd::Constant(P.rows(), stay * stay), stay * stay * Eigen::MatrixXd(P)};
+  for (const auto* cs : {&pairs, &base}) {
+    const double w2 = cs == &pairs ? w * w : w_base * w_base;
+    for (const Constraint& c : *cs) {
+      t.diag[c.vertex] += w2 * c.weight;
+      t.rhs.row(c.vertex) += w2 * c.weight * c.position.transpose();
+    }
+  }
+  return t;
+}
+
 // Puts the change R0 -> R1 (two fits of F, to B neutral and to B with the expression) onto F.
 class Transfer {
  public:
