@@ -159,9 +159,15 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     // Track the expression from R0: the second fit starts on B's neutral shape and keeps its
     // Laplacian coordinates, so it only has to find the expression, with the correspondences
     // the first fit settled.
+    // Its base points ask for the change between the two views, L1 - L0, from where R0 put
+    // them: what the neutral fit left of B's identity at a base point is not the expression's.
     Mesh start = in.F;
     start.set_positions(r.neutral_fit->positions);
-    r.fit = fit.run(Mesh(start.openmesh()), in.T, in.base, observer);
+    BasePoints moved = in.base;
+    for (int l : in.base.usable_ids())
+      if (const int v = in.base.ref_vertex[l]; v >= 0 && neutral->base.usable(l))
+        moved.target.row(l) = r.neutral_fit->positions.row(v) + in.base.target.row(l) - neutral->base.target.row(l);
+    r.fit = fit.run(Mesh(start.openmesh()), in.T, moved, observer);
   } else {
     r.fit = fit.run(in.F, in.T, in.base, observer);
   }

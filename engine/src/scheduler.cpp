@@ -56,6 +56,13 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   }
 }
 
+void check_shape(const Points& next, const Mesh& R, int k) {
+  if (next.rows() != R.n_vertices() || !next.allFinite())
+    throw std::runtime_error("deformation produced " +
+                             std::string(next.rows() != R.n_vertices() ? "a wrong vertex count" : "non-finite positions") +
+                             " at iteration " + std::to_string(k));
+}
+
 }  // namespace
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
@@ -96,6 +103,21 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   const std::vector<std::pair<int, int>> allowed =
       options_.guard ? self_intersecting_pairs(faces, F.positions()) : std::vector<std::pair<int, int>>{};
   TransferResult result;
+  if (options_.warm_start) {
+    IterationContext ctx;
+    ctx.k = 0;
+    ctx.K = K;
+    ctx.base = &base;
+    std::vector<Constraint> bc;
+    for (int l : base.usable_ids())
+      if (const int v = base.ref_vertex[l]; v >= 0) bc.push_back({v, base.target.row(l).transpose(), 1.0});
+    const Points P = R.positions();
+    Points next = p_.deformation->solve(R, {}, bc, ctx);
+    check_shape(next, R, 0);
+    IterationReport rep;
+    if (options_.guard) next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, rep);
+    R.set_positions(next);
+  }
   const int nf = static_cast<int>(p_.filters.size());
   for (int k = 1; k <= K; ++k) {
     IterationContext ctx;
@@ -167,10 +189,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         bc.push_back({v, p + ctx.step * (Vec3(base.target.row(l).transpose()) - p), 1.0});
       }
     Points next = p_.deformation->solve(R, pc, bc, ctx);
-    if (next.rows() != R.n_vertices() || !next.allFinite())
-      throw std::runtime_error("deformation produced " +
-                               std::string(next.rows() != R.n_vertices() ? "a wrong vertex count" : "non-finite positions") +
-                               " at iteration " + std::to_string(k));
+    check_shape(next, R, k);
     rep.ms_deform = ms_since(t0);
     if (options_.guard) {
       t0 = Clock::now();

@@ -26,6 +26,10 @@ struct SchedulerOptions {
   // the foot of p on q's tangent plane (point-to-plane), which does not slide p along the surface.
   std::string pull = "point";
   int guard_rings = 2;
+  // Before the first search, deform R with the base points alone, all the way. Nearest-point
+  // searches cannot find motion along the surface (a jaw dropping under its own skin); the
+  // base points know it, so they place R first and the searches then only refine it.
+  bool warm_start = false;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
