@@ -66,6 +66,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
   cmd.add_flag("--warm-start", s.warm_start, "deform with the base points alone before the first search");
+  cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and this many rings around it")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {

@@ -145,29 +145,26 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
   const auto t0 = Clock::now();
   if (opt.has_neutral() != (neutral != nullptr)) throw std::logic_error("run_job: neutral inputs mismatch");
   // Build every strategy first: an unknown name or parameter fails before any work.
-  Scheduler fit(make_pipeline(registry, opt.pipeline), opt.schedule);
+  // With two fits, R0 and R1 are measurements of B and the result is their change put onto F,
+  // so the guard watches that result rather than the fits: a fit may touch itself where B's
+  // face does (a mouth corner) without that reaching R.
+  SchedulerOptions schedule = opt.schedule;
+  if (neutral) schedule.guard = false;
+  Scheduler fit(make_pipeline(registry, opt.pipeline), schedule);
   std::unique_ptr<Transfer> transfer = neutral ? registry.transfer.create(opt.transfer) : nullptr;
   JobResult r;
   if (neutral) {
     if (before_fit) before_fit("neutral");
-    Scheduler fit0(make_pipeline(registry, opt.pipeline), opt.schedule);
+    Scheduler fit0(make_pipeline(registry, opt.pipeline), schedule);
     r.neutral_fit = std::make_unique<TransferResult>(fit0.run(neutral->F, neutral->T, neutral->base, observer));
     if (r.neutral_fit->cancelled) return r;
   }
   if (before_fit) before_fit("expression");
   if (neutral && opt.track) {
-    // Track the expression from R0: the second fit starts on B's neutral shape and keeps its
-    // Laplacian coordinates, so it only has to find the expression, with the correspondences
-    // the first fit settled.
-    // Its base points ask for the change between the two views, L1 - L0, from where R0 put
-    // them: what the neutral fit left of B's identity at a base point is not the expression's.
-    Mesh start = in.F;
-    start.set_positions(r.neutral_fit->positions);
-    BasePoints moved = in.base;
-    for (int l : in.base.usable_ids())
-      if (const int v = in.base.ref_vertex[l]; v >= 0 && neutral->base.usable(l))
-        moved.target.row(l) = r.neutral_fit->positions.row(v) + in.base.target.row(l) - neutral->base.target.row(l);
-    r.fit = fit.run(Mesh(start.openmesh()), in.T, moved, observer);
+    // Track the expression from R0: the second fit starts on B's neutral shape, with the
+    // correspondences the first fit settled, and keeps F as its rest shape, so that both fits
+    // leave the same residual of A's identity and R1 - R0 is the expression alone.
+    r.fit = fit.run(in.F, in.T, in.base, observer, &r.neutral_fit->positions);
   } else {
     r.fit = fit.run(in.F, in.T, in.base, observer);
   }
@@ -177,6 +174,8 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     transfer->precompute(in.F);
     r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
+    if (opt.schedule.guard)
+      r.positions = guard_toward(in.F, in.F.positions(), r.positions, opt.schedule.guard_rings, &r.transfer_held_back);
     r.ms_transfer = ms_since(t1);
   }
   r.ms_total = ms_since(t0);
@@ -294,6 +293,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
     nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);
     j["neutral_fit"] = nt;
     j["transfer"] = opt.transfer.str();
+    j["transfer_held_back"] = job.transfer_held_back;
     ms["load"] = in.ms_load + neutral->ms_load;
     ms["align"] = in.ms_align + neutral->ms_align;
   }

@@ -1,5 +1,6 @@
 #include "mimic/scheduler.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -56,6 +57,39 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   }
 }
 
+// Each usable base point l with vertex v, as the vertices within `rings` rings of v (v first).
+std::vector<std::pair<int, std::vector<int>>> base_patches(const Mesh& F, const BasePoints& base, int rings) {
+  std::vector<std::pair<int, std::vector<int>>> out;
+  const auto& m = F.openmesh();
+  for (int l : base.usable_ids()) {
+    const int v = base.ref_vertex[l];
+    if (v < 0) continue;
+    std::vector<int> patch{v};
+    for (size_t begin = 0, r = 0; r < static_cast<size_t>(rings); ++r) {
+      const size_t end = patch.size();
+      for (size_t i = begin; i < end; ++i)
+        for (auto nb : m.vv_range(m.vertex_handle(patch[i])))
+          if (std::find(patch.begin(), patch.end(), nb.idx()) == patch.end()) patch.push_back(nb.idx());
+      begin = end;
+    }
+    out.emplace_back(l, std::move(patch));
+  }
+  return out;
+}
+
+// The base points' constraints at this step: each patch moves by its base vertex's way toward
+// the base point, so a base point pulls a small disc along instead of a single vertex (which
+// would raise a spike around it).
+std::vector<Constraint> base_constraints(const std::vector<std::pair<int, std::vector<int>>>& patches,
+                                         const BasePoints& base, const Points& P, double step) {
+  std::vector<Constraint> bc;
+  for (const auto& [l, patch] : patches) {
+    const Vec3 move = step * (Vec3(base.target.row(l).transpose()) - Vec3(P.row(patch.front()).transpose()));
+    for (int u : patch) bc.push_back({u, Vec3(P.row(u).transpose()) + move, 1.0});
+  }
+  return bc;
+}
+
 void check_shape(const Points& next, const Mesh& R, int k) {
   if (next.rows() != R.n_vertices() || !next.allFinite())
     throw std::runtime_error("deformation produced " +
@@ -64,6 +98,14 @@ void check_shape(const Points& next, const Mesh& R, int k) {
 }
 
 }  // namespace
+
+Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, int* held_back) {
+  const Triangles faces = F.faces();
+  IterationReport rep;
+  Points out = guarded_step(F, faces, F.positions(), from, to, self_intersecting_pairs(faces, F.positions()), rings, rep);
+  if (held_back) *held_back = rep.held_back;
+  return out;
+}
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
   return o.radius > 0 ? o.radius : o.radius_edges * F.mean_edge_length();
@@ -86,12 +128,17 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
   step_fraction(options_.step, 1, 1);  // validates the rule up front
 }
 
-TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer) {
+TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
+                              const Points* start) {
   const int K = options_.iterations;
   const double D = resolve_radius(options_, F);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
 
   Mesh R = F;
+  if (start) {
+    if (start->rows() != F.n_vertices()) throw std::logic_error("start shape has a wrong vertex count");
+    R.set_positions(*start);
+  }
   for (int v = 0; v < R.n_vertices(); ++v) R.set_base_id(v, -1);
   for (int l = 0; l < base.size(); ++l)
     if (base.ref_vertex[l] >= 0) R.set_base_id(base.ref_vertex[l], l);
@@ -103,16 +150,14 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   const std::vector<std::pair<int, int>> allowed =
       options_.guard ? self_intersecting_pairs(faces, F.positions()) : std::vector<std::pair<int, int>>{};
   TransferResult result;
+  const auto patches = base_patches(F, base, options_.base_rings);
   if (options_.warm_start) {
     IterationContext ctx;
     ctx.k = 0;
     ctx.K = K;
     ctx.base = &base;
-    std::vector<Constraint> bc;
-    for (int l : base.usable_ids())
-      if (const int v = base.ref_vertex[l]; v >= 0) bc.push_back({v, base.target.row(l).transpose(), 1.0});
     const Points P = R.positions();
-    Points next = p_.deformation->solve(R, {}, bc, ctx);
+    Points next = p_.deformation->solve(R, {}, base_constraints(patches, base, P, 1.0), ctx);
     check_shape(next, R, 0);
     IterationReport rep;
     if (options_.guard) next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, rep);
@@ -174,7 +219,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         ++rep.pairs_kept;
       }
     rep.pairs_found = static_cast<int>(pairs.size());
-    std::vector<Constraint> pc, bc;
+    std::vector<Constraint> pc;
     R.clear_constraints();
     for (int v = 0; v < R.n_vertices(); ++v)
       if (goal_n[v]) {
@@ -183,12 +228,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         pc.push_back({v, p + ctx.step * (q - p), 1.0});
         R.set_constraint(v, pc.back().position, 1.0);
       }
-    for (int l : base.usable_ids())
-      if (const int v = base.ref_vertex[l]; v >= 0) {
-        const Vec3 p = P.row(v).transpose();
-        bc.push_back({v, p + ctx.step * (Vec3(base.target.row(l).transpose()) - p), 1.0});
-      }
-    Points next = p_.deformation->solve(R, pc, bc, ctx);
+    Points next = p_.deformation->solve(R, pc, base_constraints(patches, base, P, ctx.step), ctx);
     check_shape(next, R, k);
     rep.ms_deform = ms_since(t0);
     if (options_.guard) {

@@ -69,7 +69,8 @@ struct JobResult {
   TransferResult fit;                          // F fitted to T: R1
   std::unique_ptr<TransferResult> neutral_fit;  // F fitted to the neutral target: R0, if given
   Points positions;                            // R: R1, or the transfer of R0 -> R1 onto F
-  double ms_transfer = 0.0, ms_total = 0.0;
+  double ms_transfer = 0.0, ms_total = 0.0;  // the transfer's time includes its guard
+  int transfer_held_back = 0;                 // vertices the guard kept from the full transfer
   bool cancelled() const { return fit.cancelled || (neutral_fit && neutral_fit->cancelled); }
 };
 

@@ -30,6 +30,9 @@ struct SchedulerOptions {
   // searches cannot find motion along the surface (a jaw dropping under its own skin); the
   // base points know it, so they place R first and the searches then only refine it.
   bool warm_start = false;
+  // A base point pulls the vertices within this many rings of its vertex, all by the same
+  // offset: a lone pulled vertex raises a spike (and flips its fan), a patch moves smoothly.
+  int base_rings = 0;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
@@ -78,14 +81,21 @@ class Scheduler {
  public:
   Scheduler(Pipeline pipeline, SchedulerOptions options);
   // Runs the transfer of F onto T. T and the base points must already be in F's frame.
+  // `start` (#V by 3), if given, is where R begins instead of F; F stays the rest shape that
+  // the deformation keeps and the guard checks flips against.
   TransferResult run(const Mesh& F, const Target& T, const BasePoints& base,
-                     Observer* observer = nullptr);
+                     Observer* observer = nullptr, const Points* start = nullptr);
   const SchedulerOptions& options() const { return options_; }
 
  private:
   Pipeline p_;
   SchedulerOptions options_;
 };
+
+// The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
+// the surface stays clean, as SchedulerOptions::guard describes, with F as the rest shape and
+// F's own intersections allowed. `from` must be clean in that sense (F itself is).
+Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, int* held_back = nullptr);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);
