@@ -67,7 +67,7 @@ TEST_CASE("transfer: local frames carry an offset through a rotated region") {
   shape0.set_positions(R0);
   Points R1 = R0;
   for (int v = 0; v < R0.rows(); ++v) R1.row(v) += 0.5 * shape0.normal(v).transpose();
-  auto framed = registry().transfer.create(StrategySpec::parse("displacement"));
+  auto framed = registry().transfer.create(StrategySpec::parse("displacement:frames=true"));
   framed->precompute(F);
   const Points R = framed->apply(F, R0, R1);
   for (int v = 0; v < R.rows(); ++v) {
