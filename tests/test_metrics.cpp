@@ -1,5 +1,6 @@
 // Evaluation metrics: ground-truth error, moving vertices, flips, self-intersections, topology.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -435,6 +436,76 @@ TEST_CASE("metrics: the hierarchy finds exactly the pairs brute force finds") {
     const auto pairs = self_intersecting_pairs(f, p);
     CHECK(pairs.size() > 100);
     CHECK(pairs == brute_force_pairs(f, p));
+  }
+}
+
+TEST_CASE("metrics: the pairs involving a subset are the full search's pairs that touch it") {
+  // The figure-eight strip of the test above, long enough (2,380 triangles) that a big
+  // subset is searched in parallel and a small one serially.
+  const Mesh g = test::grid(120, 11, 1.0);
+  const Triangles f = g.faces();
+  Points p = g.positions();
+  for (int i = 0; i < p.rows(); ++i) {
+    const double t = -0.5 + (M_PI + 1.0) * p(i, 0) / 119.0;
+    p.row(i) << std::sin(t), 0.1 * p(i, 1), std::sin(t) * std::cos(t);
+  }
+  const auto all = self_intersecting_pairs(f, p);
+  REQUIRE(all.size() > 10);
+  auto touching = [&](const std::vector<int>& subset) {
+    std::vector<char> in(f.rows(), 0);
+    for (int t : subset) in[t] = 1;
+    std::vector<std::pair<int, int>> out;
+    for (const auto& pr : all)
+      if (in[pr.first] || in[pr.second]) out.push_back(pr);
+    return out;
+  };
+  const int nf = static_cast<int>(f.rows());
+  std::vector<int> every(nf);
+  std::iota(every.begin(), every.end(), 0);
+  CHECK(self_intersecting_pairs_involving(f, p, every) == all);
+  CHECK(self_intersecting_pairs_involving(f, p, {}).empty());
+  // One triangle of a crossing pair, alone: the pair is found from either side, with its other
+  // crossings; both of its triangles, in reverse and repeated: each pair once.
+  const auto [a, b] = all[all.size() / 2];
+  CHECK(self_intersecting_pairs_involving(f, p, {a}) == touching({a}));
+  CHECK(self_intersecting_pairs_involving(f, p, {b}) == touching({b}));
+  CHECK(self_intersecting_pairs_involving(f, p, {b, a, b}) == touching({a, b}));
+  // Far from both crossings: none.
+  CHECK(self_intersecting_pairs_involving(f, p, {nf / 4, nf / 4 + 1}).empty());
+  std::mt19937 rng(7);
+  for (int size : {5, 50, 1500, nf - 10}) {
+    std::vector<int> subset = every;
+    std::shuffle(subset.begin(), subset.end(), rng);
+    subset.resize(size);
+    CAPTURE(size);
+    CHECK(self_intersecting_pairs_involving(f, p, subset) == touching(subset));
+  }
+  CHECK_THROWS_AS(self_intersecting_pairs_involving(f, p, {nf}), std::invalid_argument);
+}
+
+TEST_CASE("metrics: the pairs involving a subset agree on touching, coplanar and degenerate pairs") {
+  // The vertex pool on a coarse lattice of the brute-force test: exact contacts, shared vertices.
+  std::mt19937 rng(2024);
+  std::uniform_int_distribution<int> q(0, 4), id(0, 79), tri(0, 299);
+  Points p(80, 3);
+  for (int i = 0; i < 80; ++i) p.row(i) << 0.25 * q(rng), 0.25 * q(rng), 0.25 * q(rng);
+  Triangles f(300, 3);
+  for (int i = 0; i < 300; ++i) {
+    do {
+      f.row(i) << id(rng), id(rng), id(rng);
+    } while (f(i, 0) == f(i, 1) || f(i, 1) == f(i, 2) || f(i, 0) == f(i, 2));
+  }
+  const auto all = self_intersecting_pairs(f, p);
+  REQUIRE(all.size() > 100);
+  for (int size : {1, 10, 100}) {
+    std::vector<int> subset;
+    std::vector<char> in(300, 0);
+    for (int k = 0; k < size; ++k) subset.push_back(tri(rng)), in[subset.back()] = 1;
+    std::vector<std::pair<int, int>> expected;
+    for (const auto& pr : all)
+      if (in[pr.first] || in[pr.second]) expected.push_back(pr);
+    CAPTURE(size);
+    CHECK(self_intersecting_pairs_involving(f, p, subset) == expected);
   }
 }
 

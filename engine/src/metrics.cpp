@@ -361,6 +361,27 @@ class BoxTree {
     return work;
   }
 
+  // Calls visit(i) for every box i that overlaps q.
+  template <class Visit>
+  void overlapping(const Box& q, Visit&& visit) const {
+    if (nodes_.empty()) return;
+    // Median splits halve the count, so the depth stays below 32 and so does the stack.
+    std::array<int, 64> stack;
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& N = nodes_[stack[--top]];
+      if (!N.box.overlaps(q)) continue;
+      if (N.left >= 0) {
+        stack[top++] = N.left;
+        stack[top++] = N.right;
+        continue;
+      }
+      for (int i = N.first; i < N.first + N.count; ++i)
+        if (sorted_[i].overlaps(q)) visit(order_[i]);
+    }
+  }
+
   // Calls visit(i, j) once for every unordered pair of distinct overlapping boxes under `piece`
   // (box ids as given to the constructor, in no particular order within the pair).
   template <class Visit>
@@ -448,36 +469,95 @@ bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const V
   return triangles_meet({a0, a1, a2}, {b0, b1, b2});
 }
 
-std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces, const Points& positions) {
-  check_faces(faces, positions);
-  const int n = static_cast<int>(faces.rows());
-  std::vector<Box> boxes(n);
-  for (int f = 0; f < n; ++f)
-    for (int k = 0; k < 3; ++k) boxes[f].grow(positions.row(faces(f, k)).transpose());
-  const BoxTree tree(boxes);
-  const auto work = tree.split(256);  // many more pieces than threads, for dynamic balance
-  auto share_vertex = [&](int f, int g) {
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (faces(f, i) == faces(g, j)) return true;
-    return false;
-  };
+namespace {
 
+std::vector<Box> triangle_boxes(const Triangles& faces, const Points& positions) {
+  std::vector<Box> boxes(faces.rows());
+  for (int f = 0; f < static_cast<int>(faces.rows()); ++f)
+    for (int k = 0; k < 3; ++k) boxes[f].grow(positions.row(faces(f, k)).transpose());
+  return boxes;
+}
+
+// The pair counts: the triangles meet although they share no vertex id. Both searches below
+// decide with this one test, so they agree on every pair.
+bool crossing(const Triangles& faces, const Points& positions, int f, int g) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (faces(f, i) == faces(g, j)) return false;
+  return triangles_meet(corners(faces, positions, f), corners(faces, positions, g));
+}
+
+// Runs search(k, out) for every k in [0, count), in parallel if `parallel`, one k at a time for
+// dynamic balance, each thread appending pairs (i, j), i < j, to its own out. Sorted, so the
+// result does not depend on the order the threads finish in.
+template <class Search>
+std::vector<std::pair<int, int>> pairs_in_parallel(int count, bool parallel, Search&& search) {
   std::vector<std::pair<int, int>> pairs;
-#pragma omp parallel
+#pragma omp parallel if (parallel)
   {
     std::vector<std::pair<int, int>> mine;
 #pragma omp for schedule(dynamic, 1) nowait
-    for (int k = 0; k < static_cast<int>(work.size()); ++k)
-      tree.overlapping_pairs(work[k], [&](int f, int g) {
-        if (!share_vertex(f, g) && triangles_meet(corners(faces, positions, f), corners(faces, positions, g)))
-          mine.emplace_back(std::min(f, g), std::max(f, g));
-      });
+    for (int k = 0; k < count; ++k) search(k, mine);
 #pragma omp critical
     pairs.insert(pairs.end(), mine.begin(), mine.end());
   }
-  std::sort(pairs.begin(), pairs.end());  // deterministic, unlike the order the threads finish in
+  std::sort(pairs.begin(), pairs.end());
   return pairs;
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces, const Points& positions) {
+  check_faces(faces, positions);
+  const BoxTree tree(triangle_boxes(faces, positions));
+  const auto work = tree.split(256);  // many more pieces than threads, for dynamic balance
+  return pairs_in_parallel(static_cast<int>(work.size()), true, [&](int k, auto& out) {
+    tree.overlapping_pairs(work[k], [&](int f, int g) {
+      if (crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+    });
+  });
+}
+
+std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangles& faces, const Points& positions,
+                                                                   const std::vector<int>& subset) {
+  check_faces(faces, positions);
+  const int n = static_cast<int>(faces.rows());
+  std::vector<char> in_subset(n, 0);
+  for (int f : subset) {
+    if (f < 0 || f >= n)
+      throw std::invalid_argument("triangle id " + std::to_string(f) + " out of range (" + std::to_string(n) +
+                                  " triangles)");
+    in_subset[f] = 1;
+  }
+  const std::vector<Box> boxes = triangle_boxes(faces, positions);
+  std::vector<int> inside, outside;
+  std::vector<Box> inside_boxes;
+  for (int f = 0; f < n; ++f)
+    if (in_subset[f]) inside.push_back(f), inside_boxes.push_back(boxes[f]);
+    else outside.push_back(f);
+  if (inside.empty()) return {};
+  // A hierarchy over the subset alone: searched against itself for the pairs within the subset
+  // (as fast as the full search when the subset is everything), and with each outside
+  // triangle's box for the pairs across (one box test at the root for a triangle far away).
+  const BoxTree tree(inside_boxes);
+  const auto work = tree.split(256);
+  const int nw = static_cast<int>(work.size()), kBlock = 256;  // outside triangles per work item
+  const int blocks = (static_cast<int>(outside.size()) + kBlock - 1) / kBlock;
+  // Threads pay off from about a millisecond of work; a small subset takes less than that
+  // (and waking a thread can cost more on a busy machine).
+  const bool parallel = inside.size() >= 1000;
+  return pairs_in_parallel(nw + blocks, parallel, [&](int k, auto& out) {
+    auto test = [&](int f, int g) {
+      if (crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+    };
+    if (k < nw) {
+      tree.overlapping_pairs(work[k], [&](int i, int j) { test(inside[i], inside[j]); });
+      return;
+    }
+    const int end = std::min((k - nw + 1) * kBlock, static_cast<int>(outside.size()));
+    for (int b = (k - nw) * kBlock; b < end; ++b)
+      tree.overlapping(boxes[outside[b]], [&](int i) { test(inside[i], outside[b]); });
+  });
 }
 
 // ---- inputs ------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "mimic/scheduler.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -21,23 +22,48 @@ double ms_since(Clock::time_point t0) {
 Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest, const Points& prev,
                     const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
                     IterationReport& rep) {
-  const std::vector<int> flipped_before = flipped_triangles(faces, rest, prev);
-  const int n = mesh.n_vertices();
+  const int n = mesh.n_vertices(), nf = static_cast<int>(faces.rows());
   Eigen::VectorXd alpha = Eigen::VectorXd::Ones(n);
   const auto& m = mesh.openmesh();
+  // The defects of X, the shape last tested, kept up to date from round to round rather than
+  // searched for on the whole mesh: a triangle's flip, and a pair's crossing, can change only
+  // where a vertex moved, and after the first round few do. The first round tests everything:
+  // prev need not be clean, and on the faces every vertex moves anyway.
+  Points X;
+  std::vector<std::pair<int, int>> crossing;  // X's intersecting pairs outside `allowed`
+  std::vector<char> flipped(nf, 0);           // triangles X flipped that prev had not
   // A few halvings, then the vertices still involved stop where they were; that ends in a clean
   // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
   constexpr int kHalvings = 3, kMaxRounds = 40;
   for (int round = 0;; ++round) {
-    Points X = prev + alpha.asDiagonal() * (next - prev);
+    const Points Y = prev + alpha.asDiagonal() * (next - prev);
+    // Compared exactly: a triangle left out keeps its status because its corners are the same.
+    std::vector<char> moved(n, 0), changed_mark(nf, 0);
+    for (int v = 0; v < n; ++v) moved[v] = round == 0 || Y.row(v) != X.row(v);
+    std::vector<int> changed;  // the triangles with a corner moved from X to Y
+    for (int f = 0; f < nf; ++f)
+      if (moved[faces(f, 0)] || moved[faces(f, 1)] || moved[faces(f, 2)]) changed.push_back(f), changed_mark[f] = 1;
+    X = Y;
+
+    crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
+                                  [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
+                   crossing.end());
+    for (const auto& pr : self_intersecting_pairs_involving(faces, X, changed))
+      if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+    Triangles sub(changed.size(), 3);
+    for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
+    const std::vector<int> now = flipped_triangles(sub, rest, X), before = flipped_triangles(sub, rest, prev);
+    for (int f : changed) flipped[f] = 0;
+    for (int i : now)  // rows of sub
+      if (!std::binary_search(before.begin(), before.end(), i)) flipped[changed[i]] = 1;
+
     std::vector<char> bad(n, 0);
     bool any = false;
-    for (const auto& pr : self_intersecting_pairs(faces, X))
-      if (!std::binary_search(allowed.begin(), allowed.end(), pr))
-        for (int f : {pr.first, pr.second})
-          for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
-    for (int f : flipped_triangles(faces, rest, X))
-      if (!std::binary_search(flipped_before.begin(), flipped_before.end(), f))
+    for (const auto& pr : crossing)
+      for (int f : {pr.first, pr.second})
+        for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
+    for (int f = 0; f < nf; ++f)
+      if (flipped[f])
         for (int c = 0; c < 3; ++c) bad[faces(f, c)] = 1, any = true;
     if (!any || round == kMaxRounds) {
       rep.guard_rounds = round;

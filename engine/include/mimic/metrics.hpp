@@ -79,6 +79,12 @@ bool triangles_intersect(const Vec3& a0, const Vec3& a1, const Vec3& a2, const V
 // a bounding-volume hierarchy over the triangles' boxes, searched against itself in parallel
 // (OpenMP); the result does not depend on the thread count. positions: #V by 3.
 std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces, const Points& positions);
+// The pairs of self_intersecting_pairs(faces, positions) with at least one triangle in `subset`,
+// sorted the same way, at a cost that grows with the subset rather than the mesh: after some
+// vertices moved, the pairs involving the triangles they touch are all that can have changed.
+// subset: triangle ids in any order, repeats allowed (out of range: std::invalid_argument).
+std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangles& faces, const Points& positions,
+                                                                   const std::vector<int>& subset);
 inline int count_self_intersections(const Triangles& faces, const Points& positions) {
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());
 }
