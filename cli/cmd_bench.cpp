@@ -94,7 +94,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::vector<std::string> cases, pipelines{"ratio+crossing+laplacian"}, kinds{"clean", "noisy"};
     std::vector<std::string> transfers{"fit"};
     std::string out = "bench", keep;
-    std::string align = "rigid";
+    std::string align = "rigid", align_points = "auto";
     SchedulerOptions schedule;
     double unit_mm = 1000.0;
   };
@@ -108,6 +108,8 @@ Command add_bench(CLI::App& app, Globals& g) {
   cmd->add_option("-o,--out", st->out, "writes <out>.md and <out>.json")->capture_default_str();
   cmd->add_option("--keep", st->keep, "keep each result mesh (and its report) in this folder");
   cmd->add_option("--align", st->align, "alignment for every run")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--align-points", st->align_points, "base points the alignment uses (see 'mimic transfer --help')")
+      ->capture_default_str();
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit")->capture_default_str();
   add_schedule_options(*cmd, st->schedule);
 
@@ -138,6 +140,7 @@ Command add_bench(CLI::App& app, Globals& g) {
         job.base_reference = dir + "/A_landmarks.txt";
         job.base_target = dir + "/B_landmarks" + sfx + ".txt";
         job.align = st->align;
+        job.align_points = st->align_points;
         const Inputs in = load_inputs(job);  // for the fit RMS: T in F's frame, as the child sees it
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
@@ -158,7 +161,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
           args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
                                    "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", p,
-                                   "--align", st->align, "-o", stem + ".obj", "-k",
+                                   "--align", st->align, "--align-points", st->align_points, "-o", stem + ".obj", "-k",
                                    std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
                                    "--step", st->schedule.step, "--radius-edges", std::to_string(st->schedule.radius_edges)});
           if (t != "fit")

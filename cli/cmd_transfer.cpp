@@ -105,6 +105,10 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--pipeline", st->pipeline, "the whole pipeline as corr+filter+...+deform (overrides --corr/--filter/--deform)");
   cmd->add_option("--align", st->job.align, "bring T into F's frame from the base points")
       ->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--align-points", st->job.align_points,
+                  "base points the alignment uses: auto (the nose and eye corners by name, else all), all, "
+                  "or ids and name patterns, e.g. 'nose*,*eye*corner*,3'")
+      ->capture_default_str();
   cmd->add_option("--icp", st->job.icp, "refine the alignment by this many rounds of trimmed rigid ICP on F")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--target-neutral", st->job.target_neutral,

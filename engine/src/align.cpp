@@ -59,7 +59,7 @@ double rms_of(const Eigen::VectorXd& r, const std::vector<char>* mask = nullptr)
 }  // namespace
 
 AlignmentReport align_base_points(const Points& target, const Points& reference, const std::string& method,
-                                  double inlier_ratio) {
+                                  double inlier_ratio, bool robust) {
   if (method != "none" && method != "rigid" && method != "similarity")
     throw InputError("unknown alignment '" + method + "' (valid: none, rigid, similarity)");
   AlignmentReport rep;
@@ -77,6 +77,11 @@ AlignmentReport align_base_points(const Points& target, const Points& reference,
   double best_med = median(residuals(best, target, reference));
   std::mt19937 rng(12345);
   std::uniform_int_distribution<long> pick(0, n - 1);
+  if (!robust) {
+    rep.transform = best;
+    rep.rms_after = rms_of(residuals(best, target, reference));
+    return rep;
+  }
   const int trials = n > 3 ? 200 : 0;
   for (int t = 0; t < trials; ++t) {
     long a = pick(rng), b = pick(rng), c = pick(rng);

@@ -1,5 +1,10 @@
 #include "mimic/base_points.hpp"
 
+#include <fnmatch.h>
+
+#include <cstdlib>
+#include <sstream>
+
 #include <cmath>
 
 #include "mimic/error.hpp"
@@ -14,6 +19,27 @@ std::vector<int> BasePoints::usable_ids() const {
   std::vector<int> ids;
   for (int l = 0; l < size(); ++l)
     if (usable(l)) ids.push_back(l);
+  return ids;
+}
+
+std::vector<int> BasePoints::select(const std::string& spec) const {
+  if (spec == "all") return usable_ids();
+  std::vector<char> chosen(size(), 0);
+  std::stringstream ss(spec);
+  for (std::string tok; std::getline(ss, tok, ',');) {
+    if (tok.empty()) continue;
+    char* end = nullptr;
+    const long id = std::strtol(tok.c_str(), &end, 10);
+    if (*end == '\0') {
+      if (id >= 0 && id < size()) chosen[id] = 1;
+      continue;
+    }
+    for (int l = 0; l < size(); ++l)
+      if (l < static_cast<int>(names.size()) && fnmatch(tok.c_str(), names[l].c_str(), 0) == 0) chosen[l] = 1;
+  }
+  std::vector<int> ids;
+  for (int l : usable_ids())
+    if (chosen[l]) ids.push_back(l);
   return ids;
 }
 

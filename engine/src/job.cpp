@@ -84,13 +84,24 @@ Inputs load_inputs(const JobOptions& opt) {
   in.ms_load = ms_since(t0);
 
   const auto t1 = Clock::now();
-  const auto ids = in.base.usable_ids();
+  std::vector<int> ids;
+  bool robust = opt.align_points == "all";
+  if (opt.align_points == "auto") {
+    ids = in.base.select(kStableBasePoints);
+    if (ids.size() < 4) ids = in.base.usable_ids(), robust = true;
+  } else {
+    ids = in.base.select(opt.align_points);
+    if (ids.size() < 3)
+      input_error(opt.base_reference, "--align-points '" + opt.align_points + "' picks " + std::to_string(ids.size()) +
+                                          " usable base point(s); the alignment needs at least 3");
+  }
   Points src(ids.size(), 3), dst(ids.size(), 3);
   for (size_t i = 0; i < ids.size(); ++i) {
     src.row(i) = in.base.target.row(ids[i]);
     dst.row(i) = in.base.ref_anchor.row(ids[i]);
   }
-  in.alignment = align_base_points(src, dst, opt.align);
+  in.alignment = align_base_points(src, dst, opt.align, 3.0, robust);
+  if (!robust) in.alignment.method += " on " + std::to_string(ids.size()) + " chosen base points";
   if (opt.icp > 0 && opt.align != "none") {
     Points moved = in.T.points;
     for (long j = 0; j < moved.rows(); ++j) moved.row(j) = in.alignment.transform.apply(moved.row(j).transpose()).transpose();

@@ -36,8 +36,9 @@ struct AlignmentReport {
 // Robust to a few wrong pairs: RANSAC over minimal triples (fixed seed) followed by a trimmed
 // refit on the inliers (residual under `inlier_ratio` times the median residual of the best
 // hypothesis, at least 3 pairs).
+// With robust = false: plain least squares over all pairs (for points chosen to be rigid).
 AlignmentReport align_base_points(const Points& target, const Points& reference,
-                                  const std::string& method, double inlier_ratio = 3.0);
+                                  const std::string& method, double inlier_ratio = 3.0, bool robust = true);
 
 // Rigid ICP refinement of `moving` onto the vertices `fixed` (both #N by 3, one frame):
 // point-to-point, nearest vertex, keeping the `keep` fraction of closest pairs each round

@@ -17,6 +17,9 @@ struct BasePoints {
   int size() const { return static_cast<int>(ref_vertex.size()); }
   bool usable(int l) const;             // both sides known
   std::vector<int> usable_ids() const;  // the l that are usable, ascending
+  // The usable l that `spec` names: "all", or a comma list of ids and name patterns with
+  // shell wildcards ("nose*,*eye*corner*,3"). Ascending; may be empty.
+  std::vector<int> select(const std::string& spec) const;
   // r'_l on the current shape R.
   Vec3 ref_position(const Mesh& R, int l) const;
 

@@ -23,6 +23,10 @@ struct PipelineSpec {
   std::string str() const;
 };
 
+// Base points on the parts of a face that expressions leave in place: the nose and the eye
+// corners (the canthi sit on bone), by name.
+inline constexpr const char* kStableBasePoints = "nose*,*eye*corner*";
+
 struct JobOptions {
   std::string reference;       // F: a mesh file
   std::string target;          // T: a cloud, a mesh, or a depth PNG (then `camera` is needed)
@@ -34,6 +38,13 @@ struct JobOptions {
   // would scale B to A's size, fitting R to a face that does not exist.
   std::string align = "rigid";
   int icp = 0;  // rigid ICP rounds refining the alignment on the surface (0: none)
+  // Which base points the alignment uses (BasePoints::select). "auto": the rigid part of a
+  // face, kStableBasePoints, when at least 4 of them are usable, fitted by least squares;
+  // otherwise all of them, robustly. The mouth, lids and brows move with the expression, and
+  // A's and B's faces differ everywhere by a few mm, so a robust fit over all points picks
+  // whichever subset happens to agree, often a moved one: on the shared cases that put B's
+  // head 5-17 mm off its true pose, against 2-6 mm from the nose and the eye corners.
+  std::string align_points = "auto";
   PipelineSpec pipeline;
   SchedulerOptions schedule;
   // Optional: B without the expression, in any head pose, with its own base points. Then F is
