@@ -168,7 +168,7 @@ Command add_bench(CLI::App& app, Globals& g) {
             args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
                                      dir + "/B_landmarks_neutral.txt", "--transfer", t});
           if (!st->schedule.guard) args.push_back("--no-guard");
-          if (st->schedule.warm_start) args.push_back("--warm-start");
+          if (!st->schedule.warm_start) args.push_back("--no-warm-start");
           args.insert(args.end(), {"--base-rings", std::to_string(st->schedule.base_rings)});
           args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings), "--pull", st->schedule.pull});
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});

@@ -18,10 +18,11 @@ double ms_since(Clock::time_point t0) {
 }
 // Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
 // triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
-// that `prev` had not flipped already. Returns the shape and counts the vertices held back.
+// that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
+// vertices held back.
 Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest, const Points& prev,
                     const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
-                    IterationReport& rep) {
+                    bool check_flips, IterationReport& rep) {
   const int n = mesh.n_vertices(), nf = static_cast<int>(faces.rows());
   Eigen::VectorXd alpha = Eigen::VectorXd::Ones(n);
   const auto& m = mesh.openmesh();
@@ -50,12 +51,14 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
                    crossing.end());
     for (const auto& pr : self_intersecting_pairs_involving(faces, X, changed))
       if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
-    Triangles sub(changed.size(), 3);
-    for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
-    const std::vector<int> now = flipped_triangles(sub, rest, X), before = flipped_triangles(sub, rest, prev);
-    for (int f : changed) flipped[f] = 0;
-    for (int i : now)  // rows of sub
-      if (!std::binary_search(before.begin(), before.end(), i)) flipped[changed[i]] = 1;
+    if (check_flips) {
+      Triangles sub(changed.size(), 3);
+      for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
+      const std::vector<int> now = flipped_triangles(sub, rest, X), before = flipped_triangles(sub, rest, prev);
+      for (int f : changed) flipped[f] = 0;
+      for (int i : now)  // rows of sub
+        if (!std::binary_search(before.begin(), before.end(), i)) flipped[changed[i]] = 1;
+    }
 
     std::vector<char> bad(n, 0);
     bool any = false;
@@ -124,10 +127,11 @@ void check_shape(const Points& next, const Mesh& R, int k) {
 
 }  // namespace
 
-Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, int* held_back) {
+Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips, int* held_back) {
   const Triangles faces = F.faces();
   IterationReport rep;
-  Points out = guarded_step(F, faces, F.positions(), from, to, self_intersecting_pairs(faces, F.positions()), rings, rep);
+  Points out = guarded_step(F, faces, F.positions(), from, to, self_intersecting_pairs(faces, F.positions()), rings,
+                            check_flips, rep);
   if (held_back) *held_back = rep.held_back;
   return out;
 }
@@ -185,7 +189,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     Points next = p_.deformation->solve(R, {}, base_constraints(patches, base, P, 1.0), ctx);
     check_shape(next, R, 0);
     IterationReport rep;
-    if (options_.guard) next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, rep);
+    if (options_.guard) next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
     R.set_positions(next);
   }
   const int nf = static_cast<int>(p_.filters.size());
@@ -258,7 +262,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     rep.ms_deform = ms_since(t0);
     if (options_.guard) {
       t0 = Clock::now();
-      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, rep);
+      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
       rep.ms_guard = ms_since(t0);
     }
     R.set_positions(next);

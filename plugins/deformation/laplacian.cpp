@@ -1,12 +1,9 @@
 // `laplacian`: the seed's shape change. Minimises
-//   |M p' - δ|² + stay² |p' - p_R|² + Σ_pairs w² |p'_v - u|² + Σ_base w_b² |p'_v - u|²
-// with M = L^order and δ = M p_F, so R keeps F's Laplacian coordinates ("R has normal face
-// shape"), and the small `stay` term holds still what no constraint reaches (and keeps the
-// system regular). order 1 is the seed's: the change p' - p_F is harmonic-like, so a lone
-// constraint makes a cone. order 2 penalises the Laplacian of the Laplacian: the change is
-// smooth across constraints, so a few base points carry a whole region along (a jaw, a cheek).
+//   |L p' - δ|² + stay² |p' - p_R|² + Σ_pairs w² |p'_v - u|² + Σ_base w_b² |p'_v - u|²
+// with δ = L p_F, so R keeps F's Laplacian coordinates ("R has normal face shape"), and the
+// small `stay` term holds still what no constraint reaches (and keeps the system regular).
 // L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
-// Precompute: M, Mᵀδ and the symbolic factorisation of MᵀM + diag. Solve: refactor values only.
+// Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <cmath>
@@ -62,15 +59,12 @@ class Laplacian final : public Deformation {
       : w_(p.get_double("weight")),
         wb_(p.get_double("base_weight")),
         stay_(p.get_double("stay")),
-        cotan_(p.get_string("weights") == "cotan"),
-        order_(p.get_int("order")) {
+        cotan_(p.get_string("weights") == "cotan") {
     if (w_ < 0 || wb_ < 0 || stay_ < 0) throw InputError("laplacian: weights must not be negative");
-    if (order_ < 1 || order_ > 2) throw InputError("laplacian: order must be 1 or 2");
   }
 
   void precompute(const Mesh& F) override {
-    SpMat L = normalised_laplacian(F, cotan_);
-    if (order_ == 2) L = SpMat(L * L);
+    const SpMat L = normalised_laplacian(F, cotan_);
     const Points PF = F.positions();
     Ltdelta_ = L.transpose() * (L * Eigen::MatrixXd(PF));
     SpMat I(F.n_vertices(), F.n_vertices());
@@ -107,7 +101,6 @@ class Laplacian final : public Deformation {
  private:
   double w_, wb_, stay_;
   bool cotan_;
-  int order_;
   SpMat A_;
   Eigen::MatrixXd Ltdelta_;
   Eigen::VectorXd base_diag_;
@@ -125,10 +118,7 @@ StrategyInfo<Deformation> laplacian_info() {
            {"base_weight", ParamType::Double, "1", "weight of each base-point constraint"},
            {"stay", ParamType::Double, "0.01",
             "weight pulling every vertex toward where it is now; holds regions T does not see"},
-           {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}},
-           {"order", ParamType::Int, "1",
-            "1: keep the Laplacian coordinates (the seed's); 2: keep the bi-Laplacian ones, so the "
-            "change is smooth across constraints and a few base points carry a region"}},
+           {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}}},
           [](const Params& p) { return std::make_unique<Laplacian>(p); }};
 }
 

@@ -28,11 +28,13 @@ struct SchedulerOptions {
   int guard_rings = 2;
   // Before the first search, deform R with the base points alone, all the way. Nearest-point
   // searches cannot find motion along the surface (a jaw dropping under its own skin); the
-  // base points know it, so they place R first and the searches then only refine it.
-  bool warm_start = false;
+  // base points know it, so they place R first and the searches then only refine it. Base
+  // points that are fixed anchors (not vertices of F) take no part.
+  bool warm_start = true;
   // A base point pulls the vertices within this many rings of its vertex, all by the same
   // offset: a lone pulled vertex raises a spike (and flips its fan), a patch moves smoothly.
-  int base_rings = 0;
+  // 3 rings is about 1 cm on a face mesh of 10k vertices.
+  int base_rings = 3;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
@@ -94,8 +96,10 @@ class Scheduler {
 
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
 // the surface stays clean, as SchedulerOptions::guard describes, with F as the rest shape and
-// F's own intersections allowed. `from` must be clean in that sense (F itself is).
-Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, int* held_back = nullptr);
+// F's own intersections allowed; flips count only with `check_flips`. `from` must be clean
+// in that sense (F itself is).
+Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips,
+                    int* held_back = nullptr);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);

@@ -1,0 +1,135 @@
+// Scheduler options that decide how base points drive R: the warm start and base-point
+// patches; the alignment's choice of points; and the guard on a transferred result.
+#include <doctest/doctest.h>
+
+#include "builtin.hpp"
+#include "helpers.hpp"
+#include "mimic/job.hpp"
+#include "mimic/metrics.hpp"
+#include "mimic/scheduler.hpp"
+
+using namespace mimic;
+
+namespace {
+
+using test::registry;
+
+Pipeline pipeline(const std::string& spec) {
+  const PipelineSpec s = PipelineSpec::parse(spec);
+  Pipeline p;
+  p.correspondence = registry().correspondence.create(s.correspondence);
+  for (const auto& f : s.filters) p.filters.push_back(registry().filter.create(f)), p.filter_names.push_back(f.name);
+  p.deformation = registry().deformation.create(s.deformation);
+  return p;
+}
+
+// Base points at vertices `ids` of F, each asking for its vertex moved by `move`.
+BasePoints moved_base(const Mesh& F, const std::vector<int>& ids, const Vec3& move) {
+  BasePoints b;
+  b.ref_vertex = ids;
+  b.ref_anchor.resize(ids.size(), 3);
+  b.target.resize(ids.size(), 3);
+  b.names.assign(ids.size(), "");
+  for (size_t l = 0; l < ids.size(); ++l) {
+    b.ref_anchor.row(l) = F.position(ids[l]).transpose();
+    b.target.row(l) = (F.position(ids[l]) + move).transpose();
+  }
+  return b;
+}
+
+Target cloud_of(const Points& P) {
+  Target T;
+  T.points = P;
+  T.normals = Points::Zero(P.rows(), 3);
+  T.normals.col(2).setOnes();
+  T.build_index();
+  return T;
+}
+
+// The border vertices of a w x h test::grid.
+std::vector<int> border_of(int w, int h) {
+  std::vector<int> ids;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (x == 0 || y == 0 || x == w - 1 || y == h - 1) ids.push_back(y * w + x);
+  return ids;
+}
+
+}  // namespace
+
+TEST_CASE("warm start: base points carry R along the surface where nearest points cannot") {
+  // T is F slid 3 units along x in its own plane. Nearest-point pairs see no motion (every
+  // vertex already has a point under it); the base points know the slide.
+  const Mesh F = test::grid(16, 16);
+  Points slid = F.positions();
+  slid.col(0).array() += 3.0;
+  const Target T = cloud_of(slid);
+  const BasePoints base = moved_base(F, {17, 30, 225, 238, 119}, Vec3(3, 0, 0));
+  double err[2];
+  for (bool warm : {false, true}) {
+    SchedulerOptions o;
+    o.warm_start = warm;
+    o.radius = 1.5;
+    Scheduler s(pipeline("closest:direction=mesh+laplacian:weight=1,base_weight=1"), o);
+    const TransferResult r = s.run(F, T, base);
+    err[warm] = (r.positions - slid).rowwise().norm().mean();
+  }
+  MESSAGE("mean error without / with warm start: " << err[0] << " / " << err[1]);
+  CHECK(err[1] < 0.5 * err[0]);
+  CHECK(err[1] < 0.5);
+}
+
+TEST_CASE("base rings: a base point moves its patch, not a lone vertex") {
+  const Mesh F = test::grid(15, 15);
+  const int c = 7 * 15 + 7;
+  const BasePoints base = moved_base(F, {c}, Vec3(0, 0, 1));
+  const std::vector<int> rim = border_of(15, 15);
+  Points held(rim.size(), 3);  // T is F's border: pairs hold it in place
+  for (size_t i = 0; i < rim.size(); ++i) held.row(i) = F.positions().row(rim[i]);
+  const Target T = cloud_of(held);
+  double ring_lift[2];
+  for (int rings : {0, 1}) {
+    SchedulerOptions o;
+    o.iterations = 1;
+    o.radius = 0.1;  // only the border's own points are that near
+    o.base_rings = rings;
+    o.guard = false;
+    Scheduler s(pipeline("closest:direction=mesh+laplacian:base_weight=10"), o);
+    const Points R = s.run(F, T, base).positions;
+    CHECK(R(c, 2) > 0.9);
+    ring_lift[rings] = R(c + 1, 2);  // a 1-ring neighbour
+  }
+  CHECK(ring_lift[0] < 0.7);  // a spike
+  CHECK(ring_lift[1] > 0.9);  // the patch moved together
+}
+
+TEST_CASE("base points: select by id, by name pattern, or all; only usable ones") {
+  BasePoints b;
+  b.ref_vertex = {0, 1, 2, 3, 4};
+  b.ref_anchor = Points::Zero(5, 3);
+  b.target = Points::Zero(5, 3);
+  b.target.row(3).setConstant(std::numeric_limits<double>::quiet_NaN());
+  b.names = {"nose_tip", "L_eye_outer_corner", "mouth_L_corner", "nose_bridge", "R_eye_inner_corner"};
+  CHECK(b.select("all") == std::vector<int>{0, 1, 2, 4});
+  CHECK(b.select(kStableBasePoints) == std::vector<int>{0, 1, 4});  // nose_bridge has no target
+  CHECK(b.select("2,mouth*,7") == std::vector<int>{2});
+  CHECK(b.select("lips*").empty());
+}
+
+TEST_CASE("guard_toward keeps a transferred shape from crossing itself, and leaves a clean one alone") {
+  // A strip folded so that its far half passes through its near half, were it moved fully.
+  const Mesh F = test::grid(12, 3);
+  Points to = F.positions();
+  for (int v = 0; v < to.rows(); ++v)
+    if (to(v, 0) > 5.5) to(v, 0) = 11.0 - to(v, 0) - 0.5, to(v, 2) = (to(v, 1) - 1.0) * 0.8 + 0.0;
+  const Triangles faces = F.faces();
+  REQUIRE(!self_intersecting_pairs(faces, to).empty());
+  int held = 0;
+  const Points R = guard_toward(F, F.positions(), to, 0, false, &held);
+  CHECK(self_intersecting_pairs(faces, R).empty());
+  CHECK(held > 0);
+  Points lifted = F.positions();
+  lifted.col(2).array() += 0.3;
+  CHECK((guard_toward(F, F.positions(), lifted, 2, true, &held) - lifted).norm() == 0.0);
+  CHECK(held == 0);
+}
