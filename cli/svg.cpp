@@ -93,4 +93,70 @@ std::string iteration_svg(const IterationReport& rep, int K, const Mesh& F, cons
   return s.str();
 }
 
+namespace {
+
+// 0 -> pale blue-grey, 0.5 -> warm yellow, 1 -> deep red: small errors recede, large ones shout.
+Vec3 ramp(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  const Vec3 a(0.80, 0.84, 0.90), b(0.99, 0.80, 0.30), c(0.70, 0.05, 0.10);
+  return t < 0.5 ? Vec3(a + (b - a) * (2 * t)) : Vec3(b + (c - b) * (2 * t - 1));
+}
+
+std::string rgb(const Vec3& c) {
+  char b[16];
+  std::snprintf(b, sizeof b, "#%02x%02x%02x", int(255 * std::clamp(c.x(), 0.0, 1.0)),
+                int(255 * std::clamp(c.y(), 0.0, 1.0)), int(255 * std::clamp(c.z(), 0.0, 1.0)));
+  return b;
+}
+
+}  // namespace
+
+std::string error_panels_svg(const Triangles& faces, const std::vector<Points>& shapes,
+                             const std::vector<Eigen::VectorXd>& values, const std::vector<std::string>& titles,
+                             double vmax, const std::string& unit) {
+  Eigen::RowVector3d lo = shapes.front().colwise().minCoeff(), hi = shapes.front().colwise().maxCoeff();
+  for (const Points& P : shapes) lo = lo.cwiseMin(P.colwise().minCoeff()), hi = hi.cwiseMax(P.colwise().maxCoeff());
+  const double panel = 420, pad = 20, top = 36;
+  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const double sc = (panel - 2 * pad) / (span > 0 ? span : 1.0);
+  const double ph = (hi.y() - lo.y()) * sc + 2 * pad;
+  const double W = panel * shapes.size(), H = top + ph + 56;
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << num(W) << "' height='" << num(H) << "' viewBox='0 0 "
+    << num(W) << ' ' << num(H) << "' font-family='sans-serif'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  const Vec3 light = Vec3(0.3, 0.4, 1.0).normalized();
+  for (size_t k = 0; k < shapes.size(); ++k) {
+    const Points& P = shapes[k];
+    const double ox = k * panel + pad - lo.x() * sc, oy = top + pad + hi.y() * sc;
+    s << "<text x='" << num(k * panel + panel / 2) << "' y='24' font-size='16' text-anchor='middle'>" << titles[k]
+      << "</text>\n<g stroke-width='0.3' stroke-linejoin='round'>";
+    // Painter's order, far to near; triangles facing away are hidden by the near ones anyway.
+    std::vector<std::pair<double, int>> order;
+    for (int f = 0; f < faces.rows(); ++f) {
+      const Vec3 a = P.row(faces(f, 0)), b = P.row(faces(f, 1)), c = P.row(faces(f, 2));
+      if ((b - a).cross(c - a).z() > 0) order.emplace_back(a.z() + b.z() + c.z(), f);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& [depth, f] : order) {
+      const Vec3 a = P.row(faces(f, 0)), b = P.row(faces(f, 1)), c = P.row(faces(f, 2));
+      const double shade = 0.45 + 0.55 * std::max(0.0, (b - a).cross(c - a).normalized().dot(light));
+      const double v = (values[k][faces(f, 0)] + values[k][faces(f, 1)] + values[k][faces(f, 2)]) / 3;
+      const std::string col = rgb(shade * ramp(v / vmax));
+      s << "<polygon fill='" << col << "' stroke='" << col << "' points='";
+      for (const Vec3& q : {a, b, c}) s << num(ox + q.x() * sc) << ',' << num(oy - q.y() * sc) << ' ';
+      s << "'/>";
+    }
+    s << "</g>\n";
+  }
+  // The colour scale.
+  const double bx = W / 2 - 150, by = H - 40;
+  for (int i = 0; i < 60; ++i)
+    s << "<rect x='" << num(bx + 5 * i) << "' y='" << num(by) << "' width='5.5' height='12' fill='" << rgb(ramp(i / 59.0))
+      << "'/>";
+  s << "<text x='" << num(bx - 8) << "' y='" << num(by + 11) << "' font-size='13' text-anchor='end'>0</text>"
+    << "<text x='" << num(bx + 308) << "' y='" << num(by + 11) << "' font-size='13'>" << num_g(vmax) << ' ' << unit
+    << " and more</text>\n</svg>\n";
+  return s.str();
+}
+
 }  // namespace mimic

@@ -5,11 +5,24 @@
 #include <string>
 #include <vector>
 
+#include "mimic/metrics.hpp"
 #include "mimic/scheduler.hpp"
 
 namespace mimic {
 
 std::string iteration_svg(const IterationReport& report, int K, const Mesh& F, const Mesh& R, const Target& T,
                           const BasePoints& base, const std::vector<Pair>& pairs, const std::vector<int>& status);
+
+}  // namespace mimic
+
+namespace mimic {
+
+// Meshes of one topology side by side, seen from the front (+z toward the viewer, x right,
+// y up, the faces' convention), each triangle shaded by its normal and coloured by the mean of
+// its corners' `values` on a ramp from 0 to `vmax` (above: the top colour). `titles`, `values`
+// (one per vertex) and `shapes` (#V by 3) have one entry per panel; `unit` labels the scale.
+std::string error_panels_svg(const Triangles& faces, const std::vector<Points>& shapes,
+                             const std::vector<Eigen::VectorXd>& values, const std::vector<std::string>& titles,
+                             double vmax, const std::string& unit);
 
 }  // namespace mimic
