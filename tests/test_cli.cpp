@@ -9,6 +9,8 @@
 using mimic::test::exists;
 using mimic::test::run_mimic;
 using mimic::test::write_file;
+using mimic::test::contains;
+using mimic::test::read_file;
 
 namespace {
 
@@ -86,4 +88,42 @@ TEST_CASE("cli: bad input gives one clear message naming the problem, exit 2, no
   expect_error(c.args("-r " + c.dir + "/broken.obj"), "broken.obj", c.out);
   expect_error(c.args("-o " + c.dir + "/R.xyz"), "unsupported output mesh format", c.dir + "/R.xyz");
   expect_error(c.args("--iterations 0"), "iterations", c.out);
+}
+
+TEST_CASE("cli: picture draws one panel per result and refuses a different topology") {
+  const CliCase c;
+  REQUIRE(run_mimic(c.args()).code == 0);
+  const std::string svg = c.dir + "/cmp.svg";
+  const auto ok = run_mimic("picture --truth " + c.ref + " --reference " + c.ref + " " + c.out + " " + c.out +
+                            " --title first --title second -o " + svg);
+  CAPTURE(ok.out);
+  CHECK(ok.code == 0);
+  const std::string s = read_file(svg);
+  CHECK(contains(s, "<svg"));
+  CHECK(contains(s, ">first<"));
+  CHECK(contains(s, ">second<"));
+  CHECK(contains(s, "truth: how far it moved"));
+  CHECK(contains(s, "<polygon"));
+
+  write_file(c.dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string bad = c.dir + "/bad.svg";
+  const auto r = run_mimic("picture --truth " + c.ref + " " + c.dir + "/tri.obj -o " + bad);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, "tri.obj"));
+  CHECK_FALSE(exists(bad));
+  const auto t = run_mimic("picture --truth " + c.ref + " " + c.out + " --title a --title b -o " + bad);
+  CHECK(t.code == 2);
+  CHECK(contains(t.out, "--title"));
+  CHECK_FALSE(exists(bad));
+}
+
+TEST_CASE("cli: --align-points that pick fewer than 3 base points are an error naming the file") {
+  const CliCase c;
+  const auto r = run_mimic(c.args("--align-points 'nose*'"));
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, c.bref));
+  CHECK(contains(r.out, "--align-points"));
+  CHECK_FALSE(exists(c.out));
+  CHECK(run_mimic(c.args("--align-points 0,1,2,3")).code == 0);
 }

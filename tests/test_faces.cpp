@@ -110,3 +110,30 @@ TEST_CASE("faces: base points as pixels are looked up in the depth image") {
   CHECK(rep["inputs"]["base_points_usable"].get<int>() >= 30);
   CHECK(rep["alignment"]["rms_after"].get<double>() < 0.01);  // as good as with the 3D points
 }
+
+TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face better than both baselines") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  const std::string c = faces + kCase, out = temp_dir() + "/bench";
+  const auto r = run_mimic("-q bench --cases " + c + " --targets clean --pull plane --transfer displacement -o " + out +
+                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(read_file(out + ".json"));
+  const auto base = nlohmann::json::parse(read_file(c + "/case.json"))["baselines_mm"];
+  const double nothing = base["do_nothing_active"]["mean"], gap = base["identity_gap_active"]["mean"];
+  int two_fit_rows = 0;
+  for (const auto& row : j["rows"]) {
+    if (row["pipeline"] == "do-nothing") continue;
+    ++two_fit_rows;
+    const double moving = row["transfer"]["moving_mean_mm"];
+    MESSAGE("two fits, moving vertices: " << moving << " mm (do nothing " << nothing << ", identity gap " << gap << ")");
+    CHECK(moving < nothing);
+    CHECK(moving < gap);
+    CHECK(row["transfer"]["self_intersections_introduced"] == 0);
+  }
+  CHECK(two_fit_rows == 1);
+}

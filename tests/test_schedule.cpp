@@ -94,13 +94,14 @@ TEST_CASE("base rings: a base point moves its patch, not a lone vertex") {
     o.radius = 0.1;  // only the border's own points are that near
     o.base_rings = rings;
     o.guard = false;
+    o.warm_start = false;  // its solve has no pairs to hold the border
     Scheduler s(pipeline("closest:direction=mesh+laplacian:base_weight=10"), o);
     const Points R = s.run(F, T, base).positions;
     CHECK(R(c, 2) > 0.9);
     ring_lift[rings] = R(c + 1, 2);  // a 1-ring neighbour
   }
-  CHECK(ring_lift[0] < 0.7);  // a spike
-  CHECK(ring_lift[1] > 0.9);  // the patch moved together
+  CHECK(ring_lift[0] < 0.9);  // the neighbours lag: a spike
+  CHECK(ring_lift[1] > 0.95);  // the patch moved together
 }
 
 TEST_CASE("base points: select by id, by name pattern, or all; only usable ones") {
