@@ -186,10 +186,11 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
     // Crossings only: a real expression flips a few of F's triangles (the shared ground truths
-    // flip 21-36), where a fit that flips them is crumpling.
+    // flip 21-36), where a fit that flips them is crumpling. And no rings: this is one step from
+    // F, and holding back only the crossing triangles keeps the rest of the expression (on the
+    // shared smile, 3.53 mm on moving vertices against 3.81 with two rings).
     if (opt.schedule.guard)
-      r.positions = guard_toward(in.F, in.F.positions(), r.positions, opt.schedule.guard_rings, false,
-                                 &r.transfer_held_back);
+      r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
     r.ms_transfer = ms_since(t1);
   }
   r.ms_total = ms_since(t0);
