@@ -1,5 +1,7 @@
 #include "mimic/mesh.hpp"
 
+#include <algorithm>
+
 #include <limits>
 
 namespace mimic {
@@ -96,6 +98,18 @@ void Mesh::clear_constraints() {
 
 int Mesh::base_id(int v) const { return m_.property(base_, m_.vertex_handle(v)); }
 void Mesh::set_base_id(int v, int l) { m_.property(base_, m_.vertex_handle(v)) = l; }
+
+std::vector<int> Mesh::neighbourhood(int v, int rings) const {
+  std::vector<int> out{v};
+  for (size_t begin = 0, r = 0; r < static_cast<size_t>(std::max(rings, 0)); ++r) {
+    const size_t end = out.size();
+    for (size_t i = begin; i < end; ++i)
+      for (auto nb : m_.vv_range(m_.vertex_handle(out[i])))
+        if (std::find(out.begin(), out.end(), nb.idx()) == out.end()) out.push_back(nb.idx());
+    begin = end;
+  }
+  return out;
+}
 
 double Mesh::mean_edge_length() const {
   double sum = 0.0;

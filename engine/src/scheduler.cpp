@@ -88,20 +88,8 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
 // Each usable base point l with vertex v, as the vertices within `rings` rings of v (v first).
 std::vector<std::pair<int, std::vector<int>>> base_patches(const Mesh& F, const BasePoints& base, int rings) {
   std::vector<std::pair<int, std::vector<int>>> out;
-  const auto& m = F.openmesh();
-  for (int l : base.usable_ids()) {
-    const int v = base.ref_vertex[l];
-    if (v < 0) continue;
-    std::vector<int> patch{v};
-    for (size_t begin = 0, r = 0; r < static_cast<size_t>(rings); ++r) {
-      const size_t end = patch.size();
-      for (size_t i = begin; i < end; ++i)
-        for (auto nb : m.vv_range(m.vertex_handle(patch[i])))
-          if (std::find(patch.begin(), patch.end(), nb.idx()) == patch.end()) patch.push_back(nb.idx());
-      begin = end;
-    }
-    out.emplace_back(l, std::move(patch));
-  }
+  for (int l : base.usable_ids())
+    if (const int v = base.ref_vertex[l]; v >= 0) out.emplace_back(l, F.neighbourhood(v, rings));
   return out;
 }
 

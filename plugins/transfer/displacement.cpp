@@ -2,47 +2,26 @@
 // topology) and applied to F (A's face). With `frames`, where the two surfaces are turned
 // against each other (a head shape leaning differently), the offset is turned with them: by the
 // rotation that best maps R0's neighbourhood of the vertex onto F's (the polar factor of the
-// covariance of their edge vectors, as ARAP's local step), over `rings` rings. A frame built
+// covariance of their positions, as ARAP's local step does), over `rings` rings. A frame built
 // from one edge would instead follow every tangential wobble of a fitted R0, and turn a 20 mm
 // jaw offset by its error.
-#include <Eigen/SVD>
-#include <algorithm>
-
+#include "mimic/align.hpp"
 #include "mimic/registry.hpp"
 
 namespace mimic {
 
 namespace {
 
-// Per vertex, the rotation taking R0's neighbourhood (vectors to the vertices within `rings`
-// rings) onto F's. Identity where the neighbourhood is degenerate.
+// Per vertex, the rotation taking R0's neighbourhood (the vertices within `rings` rings) onto
+// F's: the rotation of their rigid Umeyama fit.
 std::vector<Eigen::Matrix3d> local_rotations(const Mesh& F, const Points& R0, int rings) {
-  const auto& m = F.openmesh();
   const Points P = F.positions();
-  std::vector<Eigen::Matrix3d> rot(F.n_vertices(), Eigen::Matrix3d::Identity());
-  std::vector<int> ring, seen(F.n_vertices(), -1);
-  for (auto vh : m.vertices()) {
-    const int v = vh.idx();
-    ring.assign(1, v);
-    seen[v] = v;
-    for (size_t begin = 0, r = 0; r < static_cast<size_t>(rings); ++r) {
-      const size_t end = ring.size();
-      for (size_t i = begin; i < end; ++i)
-        for (auto nb : m.vv_range(m.vertex_handle(ring[i])))
-          if (seen[nb.idx()] != v) seen[nb.idx()] = v, ring.push_back(nb.idx());
-      begin = end;
-    }
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    for (int u : ring) S += (R0.row(u) - R0.row(v)).transpose() * (P.row(u) - P.row(v));
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    if (!(svd.singularValues()(1) > 1e-12 * svd.singularValues()(0))) continue;  // a line or a point
-    Eigen::Matrix3d R = svd.matrixV() * svd.matrixU().transpose();
-    if (R.determinant() < 0) {
-      Eigen::Matrix3d V = svd.matrixV();
-      V.col(2) *= -1;
-      R = V * svd.matrixU().transpose();
-    }
-    rot[v] = R;
+  std::vector<Eigen::Matrix3d> rot(F.n_vertices());
+  for (int v = 0; v < F.n_vertices(); ++v) {
+    const std::vector<int> ring = F.neighbourhood(v, rings);
+    Points src(ring.size(), 3), dst(ring.size(), 3);
+    for (size_t i = 0; i < ring.size(); ++i) src.row(i) = R0.row(ring[i]), dst.row(i) = P.row(ring[i]);
+    rot[v] = umeyama(src, dst, false).rotation;
   }
   return rot;
 }

@@ -51,6 +51,9 @@ class Mesh {
   void set_base_id(int v, int l);
 
   double mean_edge_length() const;
+  // v and the vertices within `rings` rings of it (edge hops), v first, nearer rings before
+  // farther ones.
+  std::vector<int> neighbourhood(int v, int rings) const;
 
   const TriMesh& openmesh() const { return m_; }
 
