@@ -53,6 +53,7 @@ Command add_eval(CLI::App& app, Globals& g) {
   cmd->add_option("--base-ref", st->job.base_reference, "base points on F, to align T as transfer does");
   cmd->add_option("--base-target", st->job.base_target, "base points on T");
   cmd->add_option("--align", st->job.align, "how transfer aligned T")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
+  cmd->add_option("--align-points", st->job.align_points, "the base points transfer aligned on")->capture_default_str();
   cmd->add_option("--json", st->json, "also write the figures to this JSON file");
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
   cmd->add_option("--moving-mm", st->moving_mm, "a vertex 'moves' where |G - F| exceeds this, mm")->capture_default_str();
