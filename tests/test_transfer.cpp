@@ -1,6 +1,8 @@
 // Transfer strategies: R0 -> R1 put onto F.
 #include <doctest/doctest.h>
 
+#include <random>
+
 #include "builtin.hpp"
 #include "helpers.hpp"
 
@@ -33,7 +35,7 @@ struct Synthetic {
 
 TEST_CASE("transfer: displacement recovers A + expression from B and B + expression") {
   Synthetic s;
-  for (const char* spec : {"displacement:frames=false", "displacement"}) {
+  for (const char* spec : {"displacement:smooth=0", "displacement:frames=true,smooth=0"}) {
     CAPTURE(spec);
     auto t = registry().transfer.create(StrategySpec::parse(spec));
     t->precompute(s.F);
@@ -41,8 +43,35 @@ TEST_CASE("transfer: displacement recovers A + expression from B and B + express
     const double err = (R - (s.A + s.expr)).rowwise().norm().maxCoeff();
     const double moved = s.expr.rowwise().norm().maxCoeff();
     CHECK(err < 0.1 * moved);  // frames rotate by the local tilt of B against A: small here
-    if (std::string(spec) == "displacement:frames=false") CHECK(err < 1e-12);
+    if (std::string(spec) == "displacement:smooth=0") CHECK(err < 1e-12);
   }
+}
+
+TEST_CASE("transfer: displacement's low-pass removes per-vertex noise of the fits and keeps a broad expression") {
+  // A 61 x 61 grid; the expression is a bump 15 edges wide, the fits' noise is +-0.2 per vertex.
+  const Mesh F = test::grid(61, 61);
+  const Points P = F.positions();
+  Points expr = Points::Zero(P.rows(), 3), noise(P.rows(), 3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int v = 0; v < P.rows(); ++v) {
+    const double r2 = (P(v, 0) - 30) * (P(v, 0) - 30) + (P(v, 1) - 30) * (P(v, 1) - 30);
+    expr(v, 2) = std::exp(-r2 / (2 * 15.0 * 15.0));
+    noise.row(v) << u(rng), u(rng), u(rng);
+  }
+  double err[2];
+  for (int smooth : {0, 1}) {
+    auto t = registry().transfer.create(StrategySpec::parse(smooth ? "displacement" : "displacement:smooth=0"));
+    t->precompute(F);
+    err[smooth] = (t->apply(F, P, P + expr + noise) - (P + expr)).rowwise().norm().mean();
+  }
+  MESSAGE("mean error, raw / low-passed: " << err[0] << " / " << err[1]);
+  CHECK(err[1] < 0.5 * err[0]);
+  auto t = registry().transfer.create(StrategySpec::parse("displacement"));
+  t->precompute(F);
+  Points shift = P;
+  shift.col(0).array() += 0.7;  // a uniform offset passes through unchanged
+  CHECK((t->apply(F, P, shift) - shift).cwiseAbs().maxCoeff() < 1e-12);
 }
 
 TEST_CASE("transfer: R0 == R1 returns F for every transfer strategy") {

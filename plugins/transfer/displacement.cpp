@@ -5,6 +5,8 @@
 // covariance of their positions, as ARAP's local step does), over `rings` rings. A frame built
 // from one edge would instead follow every tangential wobble of a fitted R0, and turn a 20 mm
 // jaw offset by its error.
+#include <cmath>
+
 #include "mimic/align.hpp"
 #include "mimic/registry.hpp"
 
@@ -28,11 +30,16 @@ std::vector<Eigen::Matrix3d> local_rotations(const Mesh& F, const Points& R0, in
 
 class Displacement final : public Transfer {
  public:
-  explicit Displacement(const Params& p) : frames_(p.get_bool("frames")), rings_(p.get_int("rings")) {
+  explicit Displacement(const Params& p)
+      : frames_(p.get_bool("frames")), rings_(p.get_int("rings")), smooth_(p.get_double("smooth")) {
     if (rings_ < 1) throw InputError("displacement: rings must be at least 1");
+    if (!(smooth_ >= 0)) throw InputError("displacement: smooth must not be negative");
   }
 
-  void precompute(const Mesh&) override {}
+  void precompute(const Mesh& F) override {
+    neighbours_.assign(F.n_vertices(), {});
+    for (int v = 0; v < F.n_vertices(); ++v) neighbours_[v] = F.neighbourhood(v, 1), neighbours_[v].erase(neighbours_[v].begin());
+  }
 
   Points apply(const Mesh& F, const Points& R0, const Points& R1) override {
     Points d = R1 - R0;
@@ -40,12 +47,29 @@ class Displacement final : public Transfer {
       const auto rot = local_rotations(F, R0, rings_);
       for (int v = 0; v < F.n_vertices(); ++v) d.row(v) = (rot[v] * d.row(v).transpose()).transpose();
     }
+    // Each round puts every offset halfway to its neighbours' mean; after N rounds the offsets
+    // are averaged over a Gaussian-like spot of about sqrt(N/2) edges. Offsets of a uniform
+    // shift or of no change stay exactly as they are.
+    const int rounds = static_cast<int>(std::lround(2.0 * smooth_ * smooth_));
+    Points next(d.rows(), 3);
+    for (int r = 0; r < rounds; ++r) {
+      for (int v = 0; v < d.rows(); ++v) {
+        next.row(v) = d.row(v);
+        if (neighbours_[v].empty()) continue;
+        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+        for (int u : neighbours_[v]) mean += d.row(u);
+        next.row(v) = 0.5 * d.row(v) + 0.5 * mean / static_cast<double>(neighbours_[v].size());
+      }
+      d.swap(next);
+    }
     return F.positions() + d;
   }
 
  private:
   bool frames_;
   int rings_;
+  double smooth_;
+  std::vector<std::vector<int>> neighbours_;  // F's one-rings
 };
 
 }  // namespace
@@ -56,7 +80,10 @@ StrategyInfo<Transfer> displacement_info() {
           {{"frames", ParamType::Bool, "false",
             "turn each offset by the rotation that maps R0's neighbourhood of the vertex onto F's "
             "(false: add it as it is, right when A and B face the same way, as blendshape offsets do)"},
-           {"rings", ParamType::Int, "3", "size of that neighbourhood, in rings of neighbours"}},
+           {"rings", ParamType::Int, "3", "size of that neighbourhood, in rings of neighbours"},
+           {"smooth", ParamType::Double, "6",
+            "low-pass R1 - R0 over about this many mean edge lengths of F (0: none): two fits slide and "
+            "pick up depth noise at a finer scale than an expression moves"}},
           [](const Params& p) { return std::make_unique<Displacement>(p); }};
 }
 
