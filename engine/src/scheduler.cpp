@@ -169,11 +169,16 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   TransferResult result;
   const auto patches = base_patches(F, base, options_.base_rings);
   if (options_.warm_start) {
+    // Iteration 0 to the strategies: a full step, and no pairs.
     IterationContext ctx;
     ctx.k = 0;
     ctx.K = K;
+    ctx.radius = D;
+    ctx.step = 1.0;
     ctx.base = &base;
     const Points P = R.positions();
+    const PointIndex mesh_index(P);
+    ctx.mesh_index = &mesh_index;
     Points next = p_.deformation->solve(R, {}, base_constraints(patches, base, P, 1.0), ctx);
     check_shape(next, R, 0);
     IterationReport rep;

@@ -12,7 +12,7 @@ namespace mimic {
 
 // What every strategy may know about the iteration it runs in.
 struct IterationContext {
-  int k = 1;             // this iteration, 1-based
+  int k = 1;             // this iteration, 1-based; 0 for the base points' warm start
   int K = 1;             // number of iterations
   bool relaxed = false;  // the last iteration, with the search criteria relaxed
   double relax = 1.0;    // factor on the search criteria this iteration (1 unless relaxed)
