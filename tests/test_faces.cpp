@@ -119,7 +119,7 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face bette
   }
   const std::string c = faces + kCase, out = temp_dir() + "/bench";
   const auto r = run_mimic("-q bench --cases " + c + " --targets clean --pull plane --transfer displacement -o " + out +
-                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
+                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.01");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(read_file(out + ".json"));
