@@ -14,14 +14,7 @@ namespace {
 
 using test::registry;
 
-Pipeline pipeline(const std::string& spec) {
-  const PipelineSpec s = PipelineSpec::parse(spec);
-  Pipeline p;
-  p.correspondence = registry().correspondence.create(s.correspondence);
-  for (const auto& f : s.filters) p.filters.push_back(registry().filter.create(f)), p.filter_names.push_back(f.name);
-  p.deformation = registry().deformation.create(s.deformation);
-  return p;
-}
+Pipeline pipeline(const std::string& spec) { return make_pipeline(registry(), PipelineSpec::parse(spec)); }
 
 // Base points at vertices `ids` of F, each asking for its vertex moved by `move`.
 BasePoints moved_base(const Mesh& F, const std::vector<int>& ids, const Vec3& move) {
