@@ -102,6 +102,48 @@ std::vector<std::pair<int, int>> brute_force_pairs(const Triangles& f, const Poi
   return out;
 }
 
+// A strip bent along a figure-eight (sin t, sin t cos t), t from -0.5 over `turn` radians along
+// the grid's x: past t = pi (turn > pi + 0.5) the sheet passes through itself across its width.
+Points folded_strip(const Mesh& g, double turn) {
+  const Points x = g.positions();
+  const double x_max = x.col(0).maxCoeff();
+  Points p(x.rows(), 3);
+  for (int i = 0; i < p.rows(); ++i) {
+    const double t = -0.5 + turn * x(i, 0) / x_max;
+    p.row(i) << std::sin(t), 0.1 * x(i, 1), std::sin(t) * std::cos(t);
+  }
+  return p;
+}
+
+// 300 triangles over a pool of 80 vertices on a coarse lattice (quarters of a unit cube):
+// exact contacts, coplanar pairs and shared vertices are common.
+struct Soup {
+  Points p{80, 3};
+  Triangles f{300, 3};
+};
+Soup lattice_soup(std::mt19937& rng) {
+  std::uniform_int_distribution<int> q(0, 4), id(0, 79);
+  Soup s;
+  for (int i = 0; i < 80; ++i) s.p.row(i) << 0.25 * q(rng), 0.25 * q(rng), 0.25 * q(rng);
+  for (int i = 0; i < 300; ++i) {
+    do {
+      s.f.row(i) << id(rng), id(rng), id(rng);
+    } while (s.f(i, 0) == s.f(i, 1) || s.f(i, 1) == s.f(i, 2) || s.f(i, 0) == s.f(i, 2));
+  }
+  return s;
+}
+
+// The pairs of `all` with a triangle in `subset` (ids below nf).
+std::vector<std::pair<int, int>> pairs_touching(const std::vector<std::pair<int, int>>& all,
+                                                const std::vector<int>& subset, int nf) {
+  std::vector<char> in(nf, 0);
+  for (int t : subset) in[t] = 1;
+  std::vector<std::pair<int, int>> out;
+  for (const auto& pr : all)
+    if (in[pr.first] || in[pr.second]) out.push_back(pr);
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("metrics: identical meshes have zero error, no flips and no self-intersections") {
@@ -388,20 +430,13 @@ TEST_CASE("metrics: a grid folded through itself self-intersects") {
   // A strip bent along a figure-eight (sin t, sin t cos t): the sheet passes through itself at
   // t = 0 and t = pi, across its whole width.
   const Mesh g = test::grid(40, 5, 1.0);
-  Points p = g.positions();
-  for (int i = 0; i < p.rows(); ++i) {
-    const double t = -0.5 + (M_PI + 1.0) * p(i, 0) / 39.0;
-    p.row(i) << std::sin(t), 0.1 * p(i, 1), std::sin(t) * std::cos(t);
-  }
+  Points p = folded_strip(g, M_PI + 1.0);
   const int crossing = count_self_intersections(g.faces(), p);
   CHECK(crossing > 0);
   CHECK(crossing == static_cast<int>(brute_force_pairs(g.faces(), p).size()));
 
   // Cut short of t = pi, the strip no longer reaches itself.
-  for (int i = 0; i < p.rows(); ++i) {
-    const double t = -0.5 + 3.0 * g.position(i).x() / 39.0;
-    p.row(i) << std::sin(t), 0.1 * g.position(i).y(), std::sin(t) * std::cos(t);
-  }
+  p = folded_strip(g, 3.0);
   CHECK(count_self_intersections(g.faces(), p) == 0);
 }
 
@@ -423,16 +458,7 @@ TEST_CASE("metrics: the hierarchy finds exactly the pairs brute force finds") {
     CHECK(pairs == brute_force_pairs(f, p));
   }
   SUBCASE("shared vertices on a coarse lattice: touching, coplanar and degenerate pairs") {
-    // Coordinates in quarters make exact contacts common; a vertex pool makes neighbours common.
-    std::uniform_int_distribution<int> q(0, 4), id(0, 79);
-    Points p(80, 3);
-    for (int i = 0; i < 80; ++i) p.row(i) << 0.25 * q(rng), 0.25 * q(rng), 0.25 * q(rng);
-    Triangles f(300, 3);
-    for (int i = 0; i < 300; ++i) {
-      do {
-        f.row(i) << id(rng), id(rng), id(rng);
-      } while (f(i, 0) == f(i, 1) || f(i, 1) == f(i, 2) || f(i, 0) == f(i, 2));
-    }
+    const auto [p, f] = lattice_soup(rng);
     const auto pairs = self_intersecting_pairs(f, p);
     CHECK(pairs.size() > 100);
     CHECK(pairs == brute_force_pairs(f, p));
@@ -444,22 +470,11 @@ TEST_CASE("metrics: the pairs involving a subset are the full search's pairs tha
   // subset is searched in parallel and a small one serially.
   const Mesh g = test::grid(120, 11, 1.0);
   const Triangles f = g.faces();
-  Points p = g.positions();
-  for (int i = 0; i < p.rows(); ++i) {
-    const double t = -0.5 + (M_PI + 1.0) * p(i, 0) / 119.0;
-    p.row(i) << std::sin(t), 0.1 * p(i, 1), std::sin(t) * std::cos(t);
-  }
+  const Points p = folded_strip(g, M_PI + 1.0);
   const auto all = self_intersecting_pairs(f, p);
   REQUIRE(all.size() > 10);
-  auto touching = [&](const std::vector<int>& subset) {
-    std::vector<char> in(f.rows(), 0);
-    for (int t : subset) in[t] = 1;
-    std::vector<std::pair<int, int>> out;
-    for (const auto& pr : all)
-      if (in[pr.first] || in[pr.second]) out.push_back(pr);
-    return out;
-  };
   const int nf = static_cast<int>(f.rows());
+  auto touching = [&](const std::vector<int>& subset) { return pairs_touching(all, subset, nf); };
   std::vector<int> every(nf);
   std::iota(every.begin(), every.end(), 0);
   CHECK(self_intersecting_pairs_involving(f, p, every) == all);
@@ -486,26 +501,15 @@ TEST_CASE("metrics: the pairs involving a subset are the full search's pairs tha
 TEST_CASE("metrics: the pairs involving a subset agree on touching, coplanar and degenerate pairs") {
   // The vertex pool on a coarse lattice of the brute-force test: exact contacts, shared vertices.
   std::mt19937 rng(2024);
-  std::uniform_int_distribution<int> q(0, 4), id(0, 79), tri(0, 299);
-  Points p(80, 3);
-  for (int i = 0; i < 80; ++i) p.row(i) << 0.25 * q(rng), 0.25 * q(rng), 0.25 * q(rng);
-  Triangles f(300, 3);
-  for (int i = 0; i < 300; ++i) {
-    do {
-      f.row(i) << id(rng), id(rng), id(rng);
-    } while (f(i, 0) == f(i, 1) || f(i, 1) == f(i, 2) || f(i, 0) == f(i, 2));
-  }
+  const auto [p, f] = lattice_soup(rng);
+  std::uniform_int_distribution<int> tri(0, 299);
   const auto all = self_intersecting_pairs(f, p);
   REQUIRE(all.size() > 100);
   for (int size : {1, 10, 100}) {
     std::vector<int> subset;
-    std::vector<char> in(300, 0);
-    for (int k = 0; k < size; ++k) subset.push_back(tri(rng)), in[subset.back()] = 1;
-    std::vector<std::pair<int, int>> expected;
-    for (const auto& pr : all)
-      if (in[pr.first] || in[pr.second]) expected.push_back(pr);
+    for (int k = 0; k < size; ++k) subset.push_back(tri(rng));
     CAPTURE(size);
-    CHECK(self_intersecting_pairs_involving(f, p, subset) == expected);
+    CHECK(self_intersecting_pairs_involving(f, p, subset) == pairs_touching(all, subset, 300));
   }
 }
 
