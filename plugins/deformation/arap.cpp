@@ -17,7 +17,6 @@
 // local/global iteration is only a back-substitution. Each solve starts from R's current shape
 // and the scheduler moves R a little per iteration, so a few local/global iterations suffice;
 // one solve asked to turn the mesh far (30° at once) needs more to converge.
-#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <Eigen/SparseCore>
@@ -26,6 +25,7 @@
 #include <stdexcept>
 
 #include "mimic/registry.hpp"
+#include "shifted_cholesky.hpp"
 
 namespace mimic {
 
@@ -127,16 +127,9 @@ class Arap final : public Deformation {
       t.emplace_back(i, i, sum);
       start_[i + 1] = static_cast<int>(nbr_.size());
     }
-    A_.resize(n, n);
-    A_.setFromTriplets(t.begin(), t.end());
-    A_.makeCompressed();
-    diag_idx_.resize(n);
-    base_diag_.resize(n);
-    for (int c = 0; c < A_.outerSize(); ++c)
-      for (SpMat::InnerIterator it(A_, c); it; ++it)
-        if (it.row() == c) diag_idx_[c] = static_cast<int>(&it.valueRef() - A_.valuePtr());
-    for (int i = 0; i < n; ++i) base_diag_[i] = A_.valuePtr()[diag_idx_[i]];
-    solver_.analyzePattern(A_);
+    SpMat A(n, n);
+    A.setFromTriplets(t.begin(), t.end());
+    system_.analyse(std::move(A));
     rot_.resize(n);
   }
 
@@ -149,12 +142,8 @@ class Arap final : public Deformation {
 
     // The soft terms: fixed for this solve, so the matrix is factored once here.
     const SoftTerms terms = soft_terms(P, pairs, w_, base, wb_, stay_);
-    const Eigen::VectorXd& diag = terms.diag;
     const Eigen::MatrixXd& soft = terms.rhs;
-    for (int i = 0; i < n; ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + diag[i];
-    solver_.factorize(A_);
-    if (solver_.info() != Eigen::Success)
-      throw std::runtime_error("arap: the system is singular (raise 'stay' or add constraints)");
+    system_.factorize(terms.diag, "arap");
 
     // Warm start from R's current shape: the first local step reads R's rotations off it, so a
     // run of solves continues where the last one left R rather than starting from F again.
@@ -179,7 +168,7 @@ class Arap final : public Deformation {
         }
         rhs.row(i) = b.transpose() + soft.row(i);
       }
-      X = solver_.solve(rhs);
+      X = system_.solve(rhs);
     }
     return X;
   }
@@ -190,11 +179,8 @@ class Arap final : public Deformation {
   Points rest_;
   std::vector<int> start_, nbr_;
   std::vector<double> wgt_;
-  SpMat A_;
-  Eigen::VectorXd base_diag_;
-  std::vector<int> diag_idx_;
+  ShiftedCholesky system_;  // the cotangent Laplacian + the soft terms' diagonal
   std::vector<Matrix3d> rot_;
-  Eigen::CholmodSupernodalLLT<SpMat> solver_;
 };
 
 }  // namespace

@@ -4,12 +4,12 @@
 // small `stay` term holds still what no constraint reaches (and keeps the system regular).
 // L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
 // Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
-#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <stdexcept>
 
 #include "mimic/registry.hpp"
+#include "shifted_cholesky.hpp"
 
 namespace mimic {
 
@@ -71,41 +71,23 @@ class Laplacian final : public Deformation {
     I.setIdentity();
     // The identity puts every diagonal entry into the pattern, so changing constraint sets
     // change values only and the symbolic analysis stays valid.
-    A_ = SpMat(L.transpose() * L) + 0.0 * I;
-    A_.makeCompressed();
-    base_diag_.resize(F.n_vertices());
-    diag_idx_.resize(F.n_vertices());
-    for (int c = 0; c < A_.outerSize(); ++c)
-      for (SpMat::InnerIterator it(A_, c); it; ++it)
-        if (it.row() == c) diag_idx_[c] = static_cast<int>(&it.valueRef() - A_.valuePtr());
-    for (int i = 0; i < F.n_vertices(); ++i) base_diag_[i] = A_.valuePtr()[diag_idx_[i]];
-    solver_.analyzePattern(A_);
+    system_.analyse(SpMat(L.transpose() * L) + 0.0 * I);
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
                const IterationContext&) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
-    const int n = R.n_vertices();
     const SoftTerms soft = soft_terms(P, pairs, w_, base, wb_, stay_);
-    const Eigen::VectorXd& diag = soft.diag;
-    const Eigen::MatrixXd rhs = Ltdelta_ + soft.rhs;
-    for (int i = 0; i < n; ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + diag[i];
-    solver_.factorize(A_);
-    if (solver_.info() != Eigen::Success)
-      throw std::runtime_error("laplacian: the system is singular (raise 'stay' or add constraints)");
-    Points out = solver_.solve(rhs);
-    return out;
+    system_.factorize(soft.diag, "laplacian");
+    return system_.solve(Ltdelta_ + soft.rhs);
   }
 
  private:
   double w_, wb_, stay_;
   bool cotan_;
-  SpMat A_;
   Eigen::MatrixXd Ltdelta_;
-  Eigen::VectorXd base_diag_;
-  std::vector<int> diag_idx_;
-  Eigen::CholmodSupernodalLLT<SpMat> solver_;
+  ShiftedCholesky system_;  // LᵀL + the soft terms' diagonal
 };
 
 }  // namespace
