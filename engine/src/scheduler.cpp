@@ -33,6 +33,9 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   Points X;
   std::vector<std::pair<int, int>> crossing;  // X's intersecting pairs outside `allowed`
   std::vector<char> flipped(nf, 0);           // triangles X flipped that prev had not
+  std::vector<char> flipped_prev(nf, 0);      // triangles prev had flipped already
+  if (check_flips)
+    for (int f : flipped_triangles(faces, rest, prev)) flipped_prev[f] = 1;
   // A few halvings, then the vertices still involved stop where they were; that ends in a clean
   // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
   constexpr int kHalvings = 3, kMaxRounds = 40;
@@ -54,10 +57,9 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
     if (check_flips) {
       Triangles sub(changed.size(), 3);
       for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
-      const std::vector<int> now = flipped_triangles(sub, rest, X), before = flipped_triangles(sub, rest, prev);
       for (int f : changed) flipped[f] = 0;
-      for (int i : now)  // rows of sub
-        if (!std::binary_search(before.begin(), before.end(), i)) flipped[changed[i]] = 1;
+      for (int i : flipped_triangles(sub, rest, X))  // rows of sub
+        flipped[changed[i]] = !flipped_prev[changed[i]];
     }
 
     std::vector<char> bad(n, 0);
