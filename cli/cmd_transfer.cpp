@@ -119,6 +119,10 @@ Command add_transfer(CLI::App& app, Globals& g) {
       "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
       "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')");
   cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression from F, not from R0");
+  cmd->add_option("--neutral-icp", st->job.neutral_icp,
+                  "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
   add_schedule_options(*cmd, st->job.schedule);
   add_depth_options(*cmd, st->job.depth);
@@ -146,7 +150,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
     std::unique_ptr<Inputs> neutral;
     if (job.has_neutral()) {
       neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view()));
-      align_to_neutral(in, *neutral);
+      align_to_neutral(in, *neutral, job);
     }
     auto describe = [&](const Inputs& x, const char* what) {
       if (g.quiet) return;

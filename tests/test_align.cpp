@@ -74,3 +74,37 @@ TEST_CASE("align: ICP refinement closes a small rigid offset between a cloud and
   for (int i = 0; i < moving.rows(); ++i) err = std::max(err, (fix.apply(moving.row(i).transpose()) - Vec3(fixed.row(i).transpose())).norm());
   CHECK(err < 1e-4);
 }
+
+TEST_CASE("align: point-to-plane ICP finds the rigid motion between two views of a surface that changed in part") {
+  // One wavy surface seen twice: the second time a third of it has bulged (an expression) and
+  // the whole is turned and shifted. Trimmed ICP must follow the unchanged part.
+  Target fixed;
+  fixed.points.resize(60 * 60, 3);
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j)
+      fixed.points.row(60 * i + j) << 0.002 * i, 0.002 * j, 0.01 * std::sin(0.15 * i) * std::cos(0.1 * j);
+  fixed.estimate_normals(12, Vec3(0.06, 0.06, 1.0));
+  fixed.build_index();
+  Points view = fixed.points;
+  for (int k = 0; k < view.rows(); ++k)
+    if (view(k, 0) > 0.08) view(k, 2) += 0.004 * std::sin(30.0 * (view(k, 0) - 0.08));  // the bulge
+  Similarity off;
+  off.rotation = Eigen::AngleAxisd(0.04, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+  off.translation = Vec3(0.002, -0.003, 0.002);
+  Points moving = view;
+  for (int k = 0; k < moving.rows(); ++k) moving.row(k) = off.apply(view.row(k).transpose()).transpose();
+  const Similarity fix = icp_point_to_plane(moving, fixed, 50);
+  double err = 0;  // over every point, bulged or not: the motion, not the fit
+  for (int k = 0; k < moving.rows(); ++k)
+    err = std::max(err, (fix.apply(moving.row(k).transpose()) - Vec3(view.row(k).transpose())).norm());
+  MESSAGE("worst point after ICP: " << err << " (offset moved points up to " << (moving - view).rowwise().norm().maxCoeff() << ")");
+  CHECK(err < 1e-4);
+  // Untrimmed, the bulge drags the fit off.
+  const Similarity all = icp_point_to_plane(moving, fixed, 50, 1.0);
+  double err_all = 0;
+  for (int k = 0; k < moving.rows(); ++k)
+    err_all = std::max(err_all, (all.apply(moving.row(k).transpose()) - Vec3(view.row(k).transpose())).norm());
+  MESSAGE("untrimmed: " << err_all);
+  CHECK(err_all > 10 * std::max(err, 1e-5));
+  CHECK(icp_point_to_plane(moving, fixed, 0).translation.norm() == 0.0);  // no rounds, no motion
+}

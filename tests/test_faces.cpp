@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "helpers.hpp"
+#include "mimic/job.hpp"
 #include "png_writer.hpp"
 
 using namespace mimic::test;
@@ -136,4 +137,88 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face bette
     CHECK(row["transfer"]["self_intersections_introduced"] == 0);
   }
   CHECK(two_fit_rows == 1);
+}
+
+namespace {
+// x -> T x for a 4 x 4 row-major JSON matrix.
+mimic::Similarity pose(const nlohmann::json& m) {
+  mimic::Similarity S;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) S.rotation(r, c) = m[r][c];
+    S.translation[r] = m[r][3];
+  }
+  return S;
+}
+}  // namespace
+
+TEST_CASE("faces: the expression view lands on the neutral one at B's true relative head pose") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  // The smile: it moves the nose wings and the eye corners, the base points the alignment to A
+  // trusts, so those alone put B's two views 2-3 mm apart.
+  const std::string c = faces + "/c04_smile_A-id0_B-id1";
+  mimic::JobOptions job;
+  job.reference = c + "/A_neutral.obj";
+  job.target = c + "/B_expr_depth.png";
+  job.camera = c + "/camera.json";
+  job.base_reference = c + "/A_landmarks.txt";
+  job.base_target = c + "/B_landmarks.txt";
+  job.target_neutral = c + "/B_neutral_depth.png";
+  job.base_target_neutral = c + "/B_landmarks_neutral.txt";
+  const mimic::Inputs neutral = mimic::load_inputs(job.neutral_view());
+  const auto truth = nlohmann::json::parse(read_file(c + "/B_pose_groundtruth.json"));  // to judge only
+  const mimic::Similarity model_to_expr = pose(truth["B_expr"]["T_cam_from_model"]);
+  const mimic::Similarity model_to_neutral = pose(truth["B_neutral"]["T_cam_from_model"]);
+  // Mean distance, over A's face, between where each view puts B's model: zero when the views
+  // agree as B's true poses do.
+  auto gap_mm = [&](const mimic::Inputs& expr) {
+    const mimic::Points P = neutral.F.positions();
+    double sum = 0;
+    for (int v = 0; v < P.rows(); ++v) {
+      const mimic::Vec3 x = P.row(v).transpose();
+      const mimic::Vec3 a = expr.alignment.transform.apply(model_to_expr.apply(x));
+      const mimic::Vec3 b = neutral.alignment.transform.apply(model_to_neutral.apply(x));
+      sum += (a - b).norm();
+    }
+    return 1000.0 * sum / P.rows();
+  };
+  for (int icp : {0, 30}) {
+    mimic::JobOptions o = job;
+    o.neutral_icp = icp;
+    mimic::Inputs expr = mimic::load_inputs(o);
+    mimic::align_to_neutral(expr, neutral, o);
+    const double gap = gap_mm(expr);
+    MESSAGE("ICP rounds " << icp << ": the two views disagree by " << gap << " mm");
+    if (icp == 0) CHECK(gap > 1.0);
+    else CHECK(gap < 0.5);
+  }
+}
+
+TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together rather than cross") {
+  const std::string faces = shared_faces();
+  if (faces.empty()) {
+    MESSAGE("skipped: ../shared/data/faces is absent");
+    return;
+  }
+  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir(), out = dir + "/smile.obj";
+  const auto r = run_mimic(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
+                           " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
+                           "/B_landmarks_neutral.txt --pull plane --pipeline "
+                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.01");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto rep = nlohmann::json::parse(read_file(dir + "/smile.report.json"));
+  CHECK(rep["transfer_untangled"].get<int>() > 0);  // the lips at the mouth corners touch in F
+  CHECK(rep["transfer_held_back"].get<int>() == 0);
+  const auto e = run_mimic("eval --result " + out + " --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
+                           "/A_neutral.obj --json " + out + ".eval.json");
+  REQUIRE(e.code == 0);
+  const auto ev = nlohmann::json::parse(read_file(out + ".eval.json"));
+  const auto base = nlohmann::json::parse(read_file(c + "/case.json"))["baselines_mm"];
+  CAPTURE(ev.dump());
+  CHECK(ev["self_intersections_introduced"].get<int>() == 0);
+  CHECK(ev["moving_mean_mm"].get<double>() < 0.6 * base["do_nothing_active"]["mean"].get<double>());
 }

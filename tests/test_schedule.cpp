@@ -127,3 +127,51 @@ TEST_CASE("guard_toward keeps a transferred shape from crossing itself, and leav
   CHECK((guard_toward(F, F.positions(), lifted, 2, true, &held) - lifted).norm() == 0.0);
   CHECK(held == 0);
 }
+
+TEST_CASE("untangle: two sheets in contact that a transfer presses through each other move together instead") {
+  // Two 9 x 9 sheets 0.1 apart, facing each other (lips closed at a corner). The transfer lifts a
+  // bump of the lower sheet 0.3 into the upper one and shifts the whole upper sheet sideways.
+  TriMesh m;
+  const int w = 9;
+  std::vector<TriMesh::VertexHandle> v;
+  for (int s = 0; s < 2; ++s)
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) v.push_back(m.add_vertex(TriMesh::Point(x, y, 0.1 * s)));
+  for (int s = 0; s < 2; ++s)
+    for (int y = 0; y + 1 < w; ++y)
+      for (int x = 0; x + 1 < w; ++x) {
+        const int o = s * w * w, a = o + y * w + x, b = a + 1, c = a + w, d = c + 1;
+        if (s == 0) m.add_face(v[a], v[b], v[d]), m.add_face(v[a], v[d], v[c]);
+        else m.add_face(v[a], v[d], v[b]), m.add_face(v[a], v[c], v[d]);  // facing down
+      }
+  const Mesh F(std::move(m));
+  const Points P = F.positions();
+  Points to = P;
+  for (int i = 0; i < 2 * w * w; ++i) {
+    if (i < w * w) {
+      const double r2 = (P(i, 0) - 4) * (P(i, 0) - 4) + (P(i, 1) - 4) * (P(i, 1) - 4);
+      to(i, 2) += 0.3 * std::exp(-r2 / 2.0);
+    } else {
+      to(i, 0) += 0.25;
+    }
+  }
+  const Triangles faces = F.faces();
+  REQUIRE(self_intersecting_pairs(faces, P).empty());
+  REQUIRE(!self_intersecting_pairs(faces, to).empty());
+  int moved = 0;
+  const Points R = untangle(F, to, 100, &moved);
+  CHECK(self_intersecting_pairs(faces, R).empty());
+  CHECK(moved > 0);
+  CHECK(moved < w * w);  // around the bump only
+  int kept = 0;
+  for (int i = 0; i < R.rows(); ++i) kept += R.row(i) == to.row(i);
+  CHECK(kept == R.rows() - moved);  // the untouched vertices keep their offsets exactly
+  // Holding back instead (the guard alone) leaves the result farther from what was asked.
+  const Points G = guard_toward(F, P, to, 0, false);
+  REQUIRE(self_intersecting_pairs(faces, G).empty());
+  MESSAGE("distance to the asked shape: untangle " << (R - to).norm() << ", guard " << (G - to).norm());
+  CHECK((R - to).norm() < (G - to).norm());
+  // Nothing to do: returned as it is.
+  CHECK((untangle(F, P, 100, &moved) - P).norm() == 0.0);
+  CHECK(moved == 0);
+}

@@ -1,5 +1,6 @@
 #include "mimic/align.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -148,6 +149,57 @@ Similarity icp_refine(const Points& moving, const Points& fixed, int iterations,
     const Similarity step = mimic::umeyama(Points(src.topRows(k)), Points(dst.topRows(k)), false);
     for (long i = 0; i < n; ++i) X.row(i) = step.apply(X.row(i).transpose()).transpose();
     total = compose(total, step);
+  }
+  return total;
+}
+
+Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int iterations, double keep, double tol) {
+  Similarity total;
+  const long n = moving.rows();
+  if (iterations <= 0 || n < 6 || fixed.size() < 6) return total;
+  Points X = moving;
+  std::vector<int> nearest(n);
+  Eigen::VectorXd r(n), r_signed(n);
+  // Steps turn about the moving points' centroid c, which keeps the 6 by 6 system well scaled
+  // and bounds how far a step moves a point by |w| radius + |t|.
+  const Vec3 c = X.colwise().mean().transpose();
+  double radius = 0;
+  for (long i = 0; i < n; ++i) radius = std::max(radius, (X.row(i).transpose() - c).norm());
+  for (int it = 0; it < iterations; ++it) {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      const Vec3 x = X.row(i).transpose();
+      const int j = fixed.index().nearest(x, std::numeric_limits<double>::infinity());
+      const bool ok = j >= 0 && (fixed.on_border.empty() || !fixed.on_border[j]);
+      nearest[i] = ok ? j : -1;
+      r_signed[i] = ok ? (x - fixed.points.row(j).transpose()).dot(fixed.normals.row(j).transpose()) : 0.0;
+      r[i] = ok ? std::abs(r_signed[i]) : std::numeric_limits<double>::infinity();
+    }
+    std::vector<double> sorted(r.data(), r.data() + n);
+    const long m = std::max<long>(6, static_cast<long>(keep * n));
+    std::nth_element(sorted.begin(), sorted.begin() + (m - 1), sorted.end());
+    const double cut = sorted[m - 1];
+    if (!std::isfinite(cut)) break;  // too few pairs off the border
+    // Residual n.(x + w x x + t - p) for a small rotation w and translation t: linear in (w, t).
+    Eigen::Matrix<double, 6, 6> AtA = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> Atb = Eigen::Matrix<double, 6, 1>::Zero();
+    for (long i = 0; i < n; ++i) {
+      if (nearest[i] < 0 || r[i] > cut) continue;
+      const Vec3 x = X.row(i).transpose() - c, nrm = fixed.normals.row(nearest[i]).transpose();
+      Eigen::Matrix<double, 6, 1> a;
+      a << x.cross(nrm), nrm;
+      AtA += a * a.transpose();
+      Atb -= a * r_signed[i];
+    }
+    const Eigen::Matrix<double, 6, 1> sol = AtA.ldlt().solve(Atb);
+    if (!sol.allFinite()) break;
+    const Vec3 w = sol.head<3>();
+    Similarity step;
+    if (w.norm() > 0) step.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    step.translation = c - step.rotation * c + sol.tail<3>();  // turn about c, then shift
+    for (long i = 0; i < n; ++i) X.row(i) = step.apply(X.row(i).transpose()).transpose();
+    total = compose(total, step);
+    if (w.norm() * radius + sol.tail<3>().norm() < tol) break;
   }
   return total;
 }

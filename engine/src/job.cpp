@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -18,6 +19,18 @@ double ms_since(Clock::time_point t0) {
 std::string stem(const std::string& path) {
   const std::string ext = extension(path);
   return ext.empty() ? path : path.substr(0, path.size() - ext.size());
+}
+
+// The base points the alignment uses, per JobOptions::align_points; `robust` tells whether to
+// fit them robustly (all points, some of which the expression moved) or by least squares.
+// May return fewer than 3.
+std::vector<int> alignment_ids(const BasePoints& base, const std::string& spec, bool& robust) {
+  robust = spec == "all";
+  if (spec != "auto") return base.select(spec);
+  std::vector<int> ids = base.select(kStableBasePoints);
+  if (ids.size() >= 4) return ids;
+  robust = true;
+  return base.usable_ids();
 }
 }  // namespace
 
@@ -84,17 +97,11 @@ Inputs load_inputs(const JobOptions& opt) {
   in.ms_load = ms_since(t0);
 
   const auto t1 = Clock::now();
-  std::vector<int> ids;
-  bool robust = opt.align_points == "all";
-  if (opt.align_points == "auto") {
-    ids = in.base.select(kStableBasePoints);
-    if (ids.size() < 4) ids = in.base.usable_ids(), robust = true;
-  } else {
-    ids = in.base.select(opt.align_points);
-    if (ids.size() < 3)
-      input_error(opt.base_reference, "--align-points '" + opt.align_points + "' picks " + std::to_string(ids.size()) +
-                                          " usable base point(s); the alignment needs at least 3");
-  }
+  bool robust = false;
+  const std::vector<int> ids = alignment_ids(in.base, opt.align_points, robust);
+  if (ids.size() < 3)
+    input_error(opt.base_reference, "--align-points '" + opt.align_points + "' picks " + std::to_string(ids.size()) +
+                                        " usable base point(s); the alignment needs at least 3");
   Points src(ids.size(), 3), dst(ids.size(), 3);
   for (size_t i = 0; i < ids.size(); ++i) {
     src.row(i) = in.base.target.row(ids[i]);
@@ -121,25 +128,42 @@ Inputs load_inputs(const JobOptions& opt) {
   return in;
 }
 
-void align_to_neutral(Inputs& expr, const Inputs& neutral) {
-  const Similarity back = expr.alignment.transform.inverse();  // F's frame -> expression camera
-  std::vector<int> ids;
-  for (int l : expr.base.usable_ids())
-    if (neutral.base.usable(l)) ids.push_back(l);
+void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt) {
+  const auto t0 = Clock::now();
+  // Base points first, for a start near the answer: the ones both views have, chosen as for
+  // the alignment to A (the nose and the eye corners by default).
+  BasePoints both = expr.base;
+  for (int l = 0; l < both.size(); ++l)
+    if (!neutral.base.usable(l)) both.target.row(l).setConstant(std::numeric_limits<double>::quiet_NaN());
+  bool robust = false;
+  const std::vector<int> ids = alignment_ids(both, opt.align_points, robust);
   if (ids.size() < 3) return;  // keep the alignment to A
+  const Similarity back = expr.alignment.transform.inverse();  // F's frame -> expression camera
   Points src(ids.size(), 3), dst(ids.size(), 3);
   for (size_t i = 0; i < ids.size(); ++i) {
     src.row(i) = back.apply(expr.base.target.row(ids[i]).transpose()).transpose();
     dst.row(i) = neutral.base.target.row(ids[i]);
   }
-  AlignmentReport rep = align_base_points(src, dst, "rigid");
-  rep.method = "rigid, onto the neutral view";
-  const Similarity delta = compose(back, rep.transform);
+  AlignmentReport rep = align_base_points(src, dst, "rigid", 3.0, robust);
+  rep.method = "rigid onto the neutral view, " + std::to_string(ids.size()) + " base points";
+  Similarity delta = compose(back, rep.transform);
   expr.T.transform(delta.scale, delta.rotation, delta.translation);
+  // Then the surfaces: both views show B's own face, so away from what the expression moved
+  // they agree exactly, where the base points carry their detection error and the expression
+  // moves some of them (a smile widens the nose, a squint the eye corners). On the shared cases
+  // this takes B's relative head pose from 0.6-3.4 mm off to under 0.5 mm.
+  if (opt.neutral_icp > 0) {
+    const Similarity more = icp_point_to_plane(expr.T.points, neutral.T, opt.neutral_icp);
+    expr.T.transform(more.scale, more.rotation, more.translation);
+    delta = compose(delta, more);
+    rep.transform = compose(rep.transform, more);
+    rep.method += " + point-to-plane ICP on B's two surfaces";
+  }
   for (int l = 0; l < expr.base.size(); ++l)
     if (expr.base.target.row(l).allFinite())
       expr.base.target.row(l) = delta.apply(expr.base.target.row(l).transpose()).transpose();
   expr.alignment = rep;
+  expr.ms_align += ms_since(t0);
 }
 
 JobOptions JobOptions::neutral_view() const {
@@ -185,12 +209,15 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     transfer->precompute(in.F);
     r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
-    // Crossings only: a real expression flips a few of F's triangles (the shared ground truths
-    // flip 21-36), where a fit that flips them is crumpling. And no rings: this is one step from
-    // F, and holding back only the crossing triangles keeps the rest of the expression (on the
-    // shared smile, 3.53 mm on moving vertices against 3.81 with two rings).
-    if (opt.schedule.guard)
+    // Parts that touch in F and that the expression presses together move together first
+    // (untangle); the guard then holds back whatever still crosses, which on the shared cases is
+    // nothing. Crossings only: a real expression flips a few of F's triangles (the shared ground
+    // truths flip 10-36), where a fit that flips them is crumpling. And no rings: this is one
+    // step from F, and holding back only the crossing triangles keeps the rest of the expression.
+    if (opt.schedule.guard) {
+      r.positions = untangle(in.F, r.positions, 100, &r.transfer_untangled);
       r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
+    }
     r.ms_transfer = ms_since(t1);
   }
   r.ms_total = ms_since(t0);
@@ -308,6 +335,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
     nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);
     j["neutral_fit"] = nt;
     j["transfer"] = opt.transfer.str();
+    j["transfer_untangled"] = job.transfer_untangled;
     j["transfer_held_back"] = job.transfer_held_back;
     ms["load"] = in.ms_load + neutral->ms_load;
     ms["align"] = in.ms_align + neutral->ms_align;

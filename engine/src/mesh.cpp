@@ -1,6 +1,7 @@
 #include "mimic/mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <limits>
 
@@ -115,6 +116,26 @@ double Mesh::mean_edge_length() const {
   double sum = 0.0;
   for (auto eh : m_.edges()) sum += m_.calc_edge_length(eh);
   return m_.n_edges() ? sum / static_cast<double>(m_.n_edges()) : 0.0;
+}
+
+Points Mesh::low_pass(Points d, double edges) const {
+  const int rounds = static_cast<int>(std::lround(2.0 * edges * edges));
+  if (rounds <= 0) return d;
+  std::vector<std::vector<int>> ring(n_vertices());
+  for (auto vh : m_.vertices())
+    for (auto nb : m_.vv_range(vh)) ring[vh.idx()].push_back(nb.idx());
+  Points next(d.rows(), 3);
+  for (int r = 0; r < rounds; ++r) {
+    for (int v = 0; v < n_vertices(); ++v) {
+      next.row(v) = d.row(v);
+      if (ring[v].empty()) continue;
+      Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+      for (int u : ring[v]) mean += d.row(u);
+      next.row(v) = 0.5 * d.row(v) + 0.5 * mean / static_cast<double>(ring[v].size());
+    }
+    d.swap(next);
+  }
+  return d;
 }
 
 }  // namespace mimic

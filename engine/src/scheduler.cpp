@@ -126,6 +126,51 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
   return out;
 }
 
+Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved) {
+  const Triangles faces = F.faces();
+  const Points P = F.positions();
+  const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
+  const auto allowed = self_intersecting_pairs(faces, P);
+  std::vector<std::vector<int>> vface(n);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) vface[faces(f, c)].push_back(f);
+  Points d = to - P;
+  std::vector<std::pair<int, int>> crossing;  // pairs crossing in P + d and not in F
+  for (const auto& pr : self_intersecting_pairs(faces, to))
+    if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+  std::vector<char> touched(n, 0);
+  for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
+    // Each corner of a crossing pair goes halfway to the pair's mean offset (averaged over the
+    // pairs it is in): the pair's relative offset halves, toward F's relative position, which
+    // did not cross, while the pair as a whole keeps moving with the expression.
+    Points sum = Points::Zero(n, 3);
+    Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
+    for (const auto& pr : crossing) {
+      Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+      for (int f : {pr.first, pr.second})
+        for (int c = 0; c < 3; ++c) mean += d.row(faces(f, c)) / 6.0;
+      for (int f : {pr.first, pr.second})
+        for (int c = 0; c < 3; ++c) sum.row(faces(f, c)) += mean, count[faces(f, c)] += 1;
+    }
+    std::vector<char> changed_mark(nf, 0);
+    std::vector<int> changed;  // the triangles with a corner moved
+    for (int v = 0; v < n; ++v) {
+      if (count[v] == 0) continue;
+      d.row(v) = 0.5 * d.row(v) + 0.5 * sum.row(v) / count[v];
+      touched[v] = 1;
+      for (int f : vface[v])
+        if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);
+    }
+    crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
+                                  [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
+                   crossing.end());
+    for (const auto& pr : self_intersecting_pairs_involving(faces, P + d, changed))
+      if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+  }
+  if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
+  return P + d;
+}
+
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
   return o.radius > 0 ? o.radius : o.radius_edges * F.mean_edge_length();
 }

@@ -36,10 +36,7 @@ class Displacement final : public Transfer {
     if (!(smooth_ >= 0)) throw InputError("displacement: smooth must not be negative");
   }
 
-  void precompute(const Mesh& F) override {
-    neighbours_.assign(F.n_vertices(), {});
-    for (int v = 0; v < F.n_vertices(); ++v) neighbours_[v] = F.neighbourhood(v, 1), neighbours_[v].erase(neighbours_[v].begin());
-  }
+  void precompute(const Mesh&) override {}
 
   Points apply(const Mesh& F, const Points& R0, const Points& R1) override {
     Points d = R1 - R0;
@@ -47,21 +44,8 @@ class Displacement final : public Transfer {
       const auto rot = local_rotations(F, R0, rings_);
       for (int v = 0; v < F.n_vertices(); ++v) d.row(v) = (rot[v] * d.row(v).transpose()).transpose();
     }
-    // Each round puts every offset halfway to its neighbours' mean; after N rounds the offsets
-    // are averaged over a Gaussian-like spot of about sqrt(N/2) edges. Offsets of a uniform
-    // shift or of no change stay exactly as they are.
-    const int rounds = static_cast<int>(std::lround(2.0 * smooth_ * smooth_));
-    Points next(d.rows(), 3);
-    for (int r = 0; r < rounds; ++r) {
-      for (int v = 0; v < d.rows(); ++v) {
-        next.row(v) = d.row(v);
-        if (neighbours_[v].empty()) continue;
-        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
-        for (int u : neighbours_[v]) mean += d.row(u);
-        next.row(v) = 0.5 * d.row(v) + 0.5 * mean / static_cast<double>(neighbours_[v].size());
-      }
-      d.swap(next);
-    }
+    // Offsets of a uniform shift or of no change stay exactly as they are.
+    if (smooth_ > 0) d = F.low_pass(std::move(d), smooth_);
     return F.positions() + d;
   }
 
@@ -69,7 +53,6 @@ class Displacement final : public Transfer {
   bool frames_;
   int rings_;
   double smooth_;
-  std::vector<std::vector<int>> neighbours_;  // F's one-rings
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 // Bringing T into F's frame from the base points.
 #include <string>
 
+#include "mimic/target.hpp"
 #include "mimic/types.hpp"
 
 namespace mimic {
@@ -45,6 +46,17 @@ AlignmentReport align_base_points(const Points& target, const Points& reference,
 // (trimmed ICP, Chetverikov et al. 2002), since T sees more than F holds (neck, shoulders).
 // Returns the increment to compose after the current transform.
 Similarity icp_refine(const Points& moving, const Points& fixed, int iterations, double keep = 0.7);
+
+// Rigid trimmed point-to-plane ICP of `moving` (#N by 3) onto `fixed` (its points, unit normals
+// and index, in the same frame). Each round pairs every moving point with its nearest fixed
+// point (pairs on a border of `fixed` are dropped: a hole's edge is not the surface), keeps the
+// `keep` fraction with the smallest residuals along the fixed normal, and takes the linearised
+// rigid step that minimises them (Chen & Medioni 1992). Meant for two views of one surface that
+// differ in part (one person, two expressions): where the surface moved the residuals are large
+// and fall out, so the fit follows the rigid rest. Stops early once a step moves no point by
+// more than `tol` world units. Returns the increment to compose after the current transform.
+Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int iterations, double keep = 0.5,
+                              double tol = 1e-7);
 
 // a then b: x -> b(a(x)).
 Similarity compose(const Similarity& a, const Similarity& b);

@@ -52,6 +52,7 @@ struct JobOptions {
   std::string target_neutral, base_target_neutral, camera_neutral;  // camera: `camera` if empty
   StrategySpec transfer{"displacement", {}};
   bool track = true;  // start the expression fit from R0 (else from F)
+  int neutral_icp = 30;  // rounds of ICP aligning the expression view onto the neutral (0: base points only)
 
   bool has_neutral() const { return !target_neutral.empty(); }
   // These options with the neutral target in the target's place.
@@ -69,11 +70,12 @@ struct Inputs {
 };
 
 Inputs load_inputs(const JobOptions& opt);
-// Re-aligns the expression inputs onto the neutral ones: both views show B, so their stable
-// base points agree up to a rigid motion, which the robust fit finds while the points the
-// expression moved fall out as outliers. (Aligning each view to A alone cannot tell expression
-// from identity.) The result maps the expression view into F's frame through the neutral one.
-void align_to_neutral(Inputs& expression, const Inputs& neutral);
+// Re-aligns the expression inputs onto the neutral ones, since both views show B: from the
+// base points both have (chosen as `opt.align_points` says), then by `opt.neutral_icp` rounds
+// of trimmed point-to-plane ICP of the expression surface onto the neutral one, which the
+// expression changes only in part. (Aligning each view to A alone cannot tell expression from
+// identity.) The result maps the expression view into F's frame through the neutral one.
+void align_to_neutral(Inputs& expression, const Inputs& neutral, const JobOptions& opt);
 Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec);
 
 struct JobResult {
@@ -81,7 +83,8 @@ struct JobResult {
   std::unique_ptr<TransferResult> neutral_fit;  // F fitted to the neutral target: R0, if given
   Points positions;                            // R: R1, or the transfer of R0 -> R1 onto F
   double ms_transfer = 0.0, ms_total = 0.0;  // the transfer's time includes its guard
-  int transfer_held_back = 0;                 // vertices the guard kept from the full transfer
+  int transfer_untangled = 0;                 // vertices untangle moved with a part they touch
+  int transfer_held_back = 0;                 // vertices the guard then kept from the full transfer
   bool cancelled() const { return fit.cancelled || (neutral_fit && neutral_fit->cancelled); }
 };
 

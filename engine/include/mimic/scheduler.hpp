@@ -101,6 +101,16 @@ class Scheduler {
 Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips,
                     int* held_back = nullptr);
 
+// Where `to` (#V by 3, F's topology) passes through itself and F does not, moves the two
+// parts together instead: the corners of each crossing pair go halfway to the pair's mean offset
+// from F, round after round, until nothing new crosses or `max_rounds` have passed. Made for
+// surfaces in contact in F (lips closed at the mouth corners, lids, a fold) that an expression
+// presses together, where the smallest change that keeps them apart is to share their motion;
+// holding them back at F instead costs the whole motion of the region (on the shared smile,
+// 0.6 mm on the mean of all moving vertices). The result may still cross after `max_rounds`:
+// follow with guard_toward. `moved` counts the vertices changed.
+Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr);
+
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);
 // Step fraction at iteration k of K for the rule `rule`; throws InputError on an unknown rule.
