@@ -118,7 +118,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option_function<std::string>(
       "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
       "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')");
-  cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression from F, not from R0");
+  cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression by deforming F, not R0");
   cmd->add_option("--neutral-icp", st->job.neutral_icp,
                   "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
       ->check(CLI::NonNegativeNumber)

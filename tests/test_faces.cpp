@@ -2,6 +2,7 @@
 // ../shared/data/faces say they were skipped where it is absent.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -112,7 +113,7 @@ TEST_CASE("faces: base points as pixels are looked up in the depth image") {
   CHECK(rep["alignment"]["rms_after"].get<double>() < 0.01);  // as good as with the 3D points
 }
 
-TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face better than both baselines") {
+TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face at under half of either baseline") {
   const std::string faces = shared_faces();
   if (faces.empty()) {
     MESSAGE("skipped: ../shared/data/faces is absent");
@@ -120,7 +121,7 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face bette
   }
   const std::string c = faces + kCase, out = temp_dir() + "/bench";
   const auto r = run_mimic("-q bench --cases " + c + " --targets clean --pull plane --transfer displacement -o " + out +
-                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.01");
+                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(read_file(out + ".json"));
@@ -132,8 +133,7 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face bette
     ++two_fit_rows;
     const double moving = row["transfer"]["moving_mean_mm"];
     MESSAGE("two fits, moving vertices: " << moving << " mm (do nothing " << nothing << ", identity gap " << gap << ")");
-    CHECK(moving < nothing);
-    CHECK(moving < gap);
+    CHECK(moving < 0.5 * std::min(nothing, gap));
     CHECK(row["transfer"]["self_intersections_introduced"] == 0);
   }
   CHECK(two_fit_rows == 1);
@@ -207,7 +207,7 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
   const auto r = run_mimic(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
                            " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
                            "/B_landmarks_neutral.txt --pull plane --pipeline "
-                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.01");
+                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const auto rep = nlohmann::json::parse(read_file(dir + "/smile.report.json"));

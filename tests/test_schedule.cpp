@@ -175,3 +175,45 @@ TEST_CASE("untangle: two sheets in contact that a transfer presses through each 
   CHECK((untangle(F, P, 100, &moved) - P).norm() == 0.0);
   CHECK(moved == 0);
 }
+
+TEST_CASE("align_to_neutral: ICP follows the head between B's two views, not a static background") {
+  // The neutral view sees the head's surface and a wall behind it. In the expression view the
+  // head has moved a little and the wall has not (a fixed camera); the wall has more points.
+  // The base points carry no sign of the head's motion, so ICP alone must find it.
+  const test::SmallCase c = test::small_case();
+  auto surface = [](double x, double y) { return 0.02 * ((x - 5.5) * (x - 5.5) + (y - 5.5) * (y - 5.5)); };
+  Points head(45 * 45, 3), wall(60 * 60, 3);
+  for (int i = 0; i < 45; ++i)
+    for (int j = 0; j < 45; ++j) head.row(45 * i + j) << 0.25 * i, 0.25 * j, surface(0.25 * i, 0.25 * j);
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) wall.row(60 * i + j) << -10 + 0.5 * i, -10 + 0.5 * j, -6.0;
+  Similarity moved;
+  moved.rotation = Eigen::AngleAxisd(0.02, Vec3(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  moved.translation = Vec3(0.1, -0.05, 0.08);
+  auto view = [&](bool expression) {
+    Inputs in;
+    in.F = c.F;
+    in.base = c.base;
+    in.T.points.resize(head.rows() + wall.rows(), 3);
+    for (int k = 0; k < head.rows(); ++k)
+      in.T.points.row(k) = (expression ? moved.apply(head.row(k).transpose()) : Vec3(head.row(k).transpose())).transpose();
+    in.T.points.bottomRows(wall.rows()) = wall;
+    in.T.estimate_normals(12, Vec3(5.5, 5.5, 30.0));
+    in.T.build_index();
+    return in;
+  };
+  const Inputs neutral = view(false);
+  JobOptions opt;
+  opt.align_points = "all";
+  for (int icp : {0, 30}) {
+    Inputs expr = view(true);
+    opt.neutral_icp = icp;
+    align_to_neutral(expr, neutral, opt);
+    double worst = 0;
+    for (int k = 0; k < head.rows(); ++k) worst = std::max(worst, (expr.T.points.row(k) - head.row(k)).norm());
+    CAPTURE(icp);
+    MESSAGE("ICP rounds " << icp << ": head points off by up to " << worst);
+    if (icp == 0) CHECK(worst > 0.1);
+    else CHECK(worst < 1e-3);
+  }
+}

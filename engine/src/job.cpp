@@ -153,7 +153,15 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
   // moves some of them (a smile widens the nose, a squint the eye corners). On the shared cases
   // this takes B's relative head pose from 0.6-3.4 mm off to under 0.5 mm.
   if (opt.neutral_icp > 0) {
-    const Similarity more = icp_point_to_plane(expr.T.points, neutral.T, opt.neutral_icp);
+    // Only the expression view's points on or near A's head take part: a static background
+    // would otherwise be the larger rigid part, and hold the head where the camera is.
+    const Points P = expr.F.positions();
+    const PointIndex head(P);
+    const double reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
+    std::vector<int> near;
+    for (int j = 0; j < expr.T.size(); ++j)
+      if (head.nearest(expr.T.points.row(j).transpose(), reach) >= 0) near.push_back(j);
+    const Similarity more = icp_point_to_plane(expr.T.points(near, Eigen::all), neutral.T, opt.neutral_icp);
     expr.T.transform(more.scale, more.rotation, more.translation);
     delta = compose(delta, more);
     rep.transform = compose(rep.transform, more);
@@ -196,10 +204,12 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
   }
   if (before_fit) before_fit("expression");
   if (neutral && opt.track) {
-    // Track the expression from R0: the second fit starts on B's neutral shape, with the
-    // correspondences the first fit settled, and keeps F as its rest shape, so that both fits
-    // leave the same residual of A's identity and R1 - R0 is the expression alone.
-    r.fit = fit.run(in.F, in.T, in.base, observer, &r.neutral_fit->positions);
+    // Track the expression from R0: the second fit deforms B's neutral face as the first fit
+    // found it, R0 being both its start and its rest shape. Its regulariser then charges only the
+    // expression's change, not A's identity turning into B's again, and whatever of A the first
+    // fit left stays as it was and cancels in R1 - R0. (Starting from R0 with F as the rest
+    // shape measured 2.37 / 2.39 mm on the shared cases, clean / noisy, against 2.33 / 2.33.)
+    r.fit = fit.run(in.F.at_rest(r.neutral_fit->positions), in.T, in.base, observer);
   } else {
     r.fit = fit.run(in.F, in.T, in.base, observer);
   }

@@ -69,6 +69,13 @@ void Mesh::set_positions(const Points& p) {
   m_.update_normals();
 }
 
+Mesh Mesh::at_rest(const Points& p) const {
+  Mesh out = *this;
+  out.set_positions(p);
+  for (auto vh : out.m_.vertices()) out.m_.property(out.rest_, vh) = out.m_.point(vh);
+  return out;
+}
+
 Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> Mesh::faces() const {
   Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> f(n_faces(), 3);
   for (auto fh : m_.faces()) {

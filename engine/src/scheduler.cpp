@@ -192,17 +192,12 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
   step_fraction(options_.step, 1, 1);  // validates the rule up front
 }
 
-TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
-                              const Points* start) {
+TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer) {
   const int K = options_.iterations;
   const double D = resolve_radius(options_, F);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
 
   Mesh R = F;
-  if (start) {
-    if (start->rows() != F.n_vertices()) throw std::logic_error("start shape has a wrong vertex count");
-    R.set_positions(*start);
-  }
   for (int v = 0; v < R.n_vertices(); ++v) R.set_base_id(v, -1);
   for (int l = 0; l < base.size(); ++l)
     if (base.ref_vertex[l] >= 0) R.set_base_id(base.ref_vertex[l], l);

@@ -51,7 +51,7 @@ struct JobOptions {
   // fitted to both (R0, R1) and `transfer` puts R0 -> R1 onto F.
   std::string target_neutral, base_target_neutral, camera_neutral;  // camera: `camera` if empty
   StrategySpec transfer{"displacement", {}};
-  bool track = true;  // start the expression fit from R0 (else from F)
+  bool track = true;  // the expression fit deforms R0, its start and rest shape (else F)
   int neutral_icp = 30;  // rounds of ICP aligning the expression view onto the neutral (0: base points only)
 
   bool has_neutral() const { return !target_neutral.empty(); }

@@ -37,6 +37,8 @@ class Mesh {
   Points rest_positions() const;  // #V by 3
   // Moves the vertices (#V by 3) and recomputes normals.
   void set_positions(const Points& p);
+  // A copy with its vertices at `p` (#V by 3), which are also its rest positions.
+  Mesh at_rest(const Points& p) const;
   // Triangles as vertex ids, #F by 3.
   Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces() const;
 

@@ -82,11 +82,10 @@ struct Pipeline {
 class Scheduler {
  public:
   Scheduler(Pipeline pipeline, SchedulerOptions options);
-  // Runs the transfer of F onto T. T and the base points must already be in F's frame.
-  // `start` (#V by 3), if given, is where R begins instead of F; F stays the rest shape that
-  // the deformation keeps and the guard checks flips against.
-  TransferResult run(const Mesh& F, const Target& T, const BasePoints& base,
-                     Observer* observer = nullptr, const Points* start = nullptr);
+  // Runs the transfer of F onto T. T and the base points must already be in F's frame. R
+  // starts at F's positions, which are also the rest shape the deformation keeps and the guard
+  // checks flips against.
+  TransferResult run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer = nullptr);
   const SchedulerOptions& options() const { return options_; }
 
  private:
