@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <tuple>
 
 #include "commands.hpp"
 
@@ -28,6 +29,7 @@ namespace fs = std::filesystem;
 
 struct Row {
   std::string case_name, kind, pipeline;
+  std::string mode = "fit";  // fit (R = the fit to T), a transfer strategy with two fits, or "-" (do nothing)
   bool ok = true;
   std::string error;
   Evaluation transfer;  // R vs A_expr_groundtruth
@@ -149,12 +151,12 @@ Command add_bench(CLI::App& app, Globals& g) {
           r.transfer = evaluate(in.F, R, A_truth.positions(), &F, &in.T, 1.0 / mm);
           r.fit = error_stats(R, B_truth.positions());
         };
-        Row none{name, kind, "do-nothing"};
+        Row none{name, kind, "do-nothing", "-"};
         judge(none, F);
         rows.push_back(none);
         for (const auto& p : st->pipelines)
         for (const auto& t : st->transfers) {
-          Row r{name, kind, t == "fit" ? p : p + " => " + t};
+          Row r{name, kind, p, t};
           const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]) + "-" +
                                             std::to_string(&t - &st->transfers[0]))).string();
           std::vector<std::string> args{self, "-q"};
@@ -185,7 +187,7 @@ Command add_bench(CLI::App& app, Globals& g) {
             r.ms = nlohmann::json::parse(rep)["totals"]["ms"];
           }
           if (!g.quiet)
-            std::cerr << name << " " << kind << " " << p << ": "
+            std::cerr << name << " " << kind << " " << p << (t == "fit" ? "" : " => " + t) << ": "
                       << (r.ok ? "transfer " + evaluation_line(r.transfer, mm) + " | " + f0(r.wall_ms) + " ms" : r.error)
                       << std::endl;
           rows.push_back(r);
@@ -196,34 +198,37 @@ Command add_bench(CLI::App& app, Globals& g) {
 
     // ---- the table and the JSON ----
     std::string md =
-        "| case | T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
-        "new self-x | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| case | T | pipeline | transfer | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | "
+        "flips | new self-x | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     nlohmann::json js = {{"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
     auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
     struct Mean {
       double t_all = 0, t_mov = 0, fit = 0, rms = 0, wall = 0, peak = 0;
       int flips = 0, selfx = 0, n = 0, failed = 0;
     };
-    std::map<std::pair<std::string, std::string>, Mean> means;
-    std::vector<std::pair<std::string, std::string>> order;
+    using Key = std::tuple<std::string, std::string, std::string>;  // pipeline, mode, target
+    std::map<Key, Mean> means;
+    std::vector<Key> order;
     for (const Row& r : rows) {
-      const auto key = std::make_pair(r.pipeline, r.kind);
+      const Key key{r.pipeline, r.mode, r.kind};
       if (!means.count(key)) order.push_back(key);
       Mean& m = means[key];
       if (!r.ok) {
         ++m.failed;
-        md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | failed: " + r.error + " |||||||||||||\n";
-        js["rows"].push_back({{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"error", r.error}});
+        md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | failed: " + r.error +
+              " |||||||||||||\n";
+        js["rows"].push_back(
+            {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode}, {"error", r.error}});
         continue;
       }
       const Evaluation& e = r.transfer;
-      md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + f2(e.all.mean * mm) + " | " +
+      md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | " + f2(e.all.mean * mm) + " | " +
             f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(e.fit_rms * mm) + " | " +
             std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections_introduced) + " | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
             " | " + f0(ms(r, "search")) + " | " + f0(ms(r, "filter")) + " | " + f0(ms(r, "deform")) + " | " +
             f0(r.wall_ms) + " | " + f0(r.peak_mb) + " |\n";
-      nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline},
+      nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode},
                             {"transfer", evaluation_json(e, mm)},
                             {"fit", {{"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm}, {"max_mm", r.fit.max * mm}}},
                             {"ms", r.ms}, {"wall_ms", r.wall_ms}, {"peak_mb", r.peak_mb}};
@@ -233,16 +238,17 @@ Command add_bench(CLI::App& app, Globals& g) {
       m.flips += e.flipped, m.selfx += e.self_intersections_introduced, ++m.n;
     }
     md += "\n**Means** over the cases (flips and self-intersections introduced: totals; peak: max)\n\n"
-          "| T | pipeline | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
-          "self-x introduced | wall (ms) | peak (MB) | failed |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| T | pipeline | transfer | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
+          "self-x introduced | wall (ms) | peak (MB) | failed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     js["means"] = nlohmann::json::array();
     for (const auto& key : order) {
       const Mean& m = means[key];
+      const auto& [pipeline, mode, target] = key;
       const double n = std::max(m.n, 1);
-      md += "| " + key.second + " | " + key.first + " | " + f2(m.t_all / n) + " | " + f2(m.t_mov / n) + " | " +
+      md += "| " + target + " | " + pipeline + " | " + mode + " | " + f2(m.t_all / n) + " | " + f2(m.t_mov / n) + " | " +
             f2(m.fit / n) + " | " + f2(m.rms / n) + " | " + std::to_string(m.flips) + " | " + std::to_string(m.selfx) +
             " | " + f0(m.wall / n) + " | " + f0(m.peak) + " | " + std::to_string(m.failed) + " |\n";
-      js["means"].push_back({{"target", key.second}, {"pipeline", key.first}, {"transfer_all_mm", m.t_all / n},
+      js["means"].push_back({{"target", target}, {"pipeline", pipeline}, {"mode", mode}, {"transfer_all_mm", m.t_all / n},
                              {"transfer_moving_mm", m.t_mov / n}, {"fit_all_mm", m.fit / n}, {"fit_rms_mm", m.rms / n},
                              {"flips", m.flips}, {"self_intersections_introduced", m.selfx}, {"wall_ms", m.wall / n},
                              {"peak_mb", m.peak}, {"failed", m.failed}});
