@@ -63,11 +63,11 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
   cmd.add_option("--pull", s.pull, "where a pair pulls its vertex: point (to q) or plane (to q's tangent plane)")
       ->check(CLI::IsMember({"point", "plane"}))->capture_default_str();
   cmd.add_option("--guard-rings", s.guard_rings, "rings of neighbours the guard holds back with a crossing vertex")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
   cmd.add_flag("!--no-warm-start", s.warm_start, "do not deform with the base points alone before the first search");
   cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and this many rings around it")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(kNonNegative)->capture_default_str();
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {
@@ -110,7 +110,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
                   "or ids and name patterns, e.g. 'nose*,*eye*corner*,3'")
       ->capture_default_str();
   cmd->add_option("--icp", st->job.icp, "refine the alignment by this many rounds of trimmed rigid ICP on F")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd->add_option("--target-neutral", st->job.target_neutral,
                   "B without the expression (any head pose): fit both, then transfer the change onto F");
   cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target");
@@ -121,7 +121,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression by deforming F, not R0");
   cmd->add_option("--neutral-icp", st->job.neutral_icp,
                   "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kNonNegative)
       ->capture_default_str();
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
   add_schedule_options(*cmd, st->job.schedule);

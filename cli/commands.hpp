@@ -31,6 +31,16 @@ Command add_picture(CLI::App& app, Globals& g);
 nlohmann::json evaluation_json(const Evaluation& e, double mm);
 std::string evaluation_line(const Evaluation& e, double mm);
 
+// For numeric options that must not be negative: CLI::NonNegativeNumber's message would spell
+// out the largest double as the upper bound.
+inline const CLI::Validator kNonNegative(
+    [](std::string& text) -> std::string {
+      double v = 0;
+      if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number";
+      return v < 0 ? "must not be negative (got " + text + ")" : std::string();
+    },
+    "NONNEGATIVE");
+
 // Options shared by every command that runs transfers.
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s);
 void add_depth_options(CLI::App& cmd, DepthOptions& d);

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};
   app.require_subcommand(1);
-  app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(cli::kNonNegative);
   app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", g.verbose, "more detail on stderr");
   std::vector<std::string> plugins;

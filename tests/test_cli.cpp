@@ -88,6 +88,7 @@ TEST_CASE("cli: bad input gives one clear message naming the problem, exit 2, no
   expect_error(c.args("-r " + c.dir + "/broken.obj"), "broken.obj", c.out);
   expect_error(c.args("-o " + c.dir + "/R.xyz"), "unsupported output mesh format", c.dir + "/R.xyz");
   expect_error(c.args("--iterations 0"), "iterations", c.out);
+  expect_error(c.args("--base-rings -1"), "--base-rings: must not be negative (got -1)", c.out);
 }
 
 TEST_CASE("cli: picture draws one panel per result and refuses a different topology") {
