@@ -160,12 +160,13 @@ Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int ite
   Points X = moving;
   std::vector<int> nearest(n);
   Eigen::VectorXd r(n), r_signed(n);
-  // Steps turn about the moving points' centroid c, which keeps the 6 by 6 system well scaled
-  // and bounds how far a step moves a point by |w| radius + |t|.
-  const Vec3 c = X.colwise().mean().transpose();
-  double radius = 0;
-  for (long i = 0; i < n; ++i) radius = std::max(radius, (X.row(i).transpose() - c).norm());
+  keep = std::clamp(keep, 0.0, 1.0);
   for (int it = 0; it < iterations; ++it) {
+    // Each step turns about the moving points' current centroid c, which keeps the 6 by 6
+    // system well scaled and bounds how far the step moves a point by |w| radius + |t|.
+    const Vec3 c = X.colwise().mean().transpose();
+    double radius = 0;
+    for (long i = 0; i < n; ++i) radius = std::max(radius, (X.row(i).transpose() - c).norm());
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; ++i) {
       const Vec3 x = X.row(i).transpose();
@@ -175,11 +176,13 @@ Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int ite
       r_signed[i] = ok ? (x - fixed.points.row(j).transpose()).dot(fixed.normals.row(j).transpose()) : 0.0;
       r[i] = ok ? std::abs(r_signed[i]) : std::numeric_limits<double>::infinity();
     }
-    std::vector<double> sorted(r.data(), r.data() + n);
-    const long m = std::max<long>(6, static_cast<long>(keep * n));
+    std::vector<double> sorted;  // the residuals of the pairs off the border
+    for (long i = 0; i < n; ++i)
+      if (nearest[i] >= 0) sorted.push_back(r[i]);
+    const long m = std::min<long>(sorted.size(), std::max<long>(6, static_cast<long>(keep * sorted.size())));
+    if (m < 6) break;  // too few pairs to fix a rigid motion
     std::nth_element(sorted.begin(), sorted.begin() + (m - 1), sorted.end());
     const double cut = sorted[m - 1];
-    if (!std::isfinite(cut)) break;  // too few pairs off the border
     // Residual n.(x + w x x + t - p) for a small rotation w and translation t: linear in (w, t).
     Eigen::Matrix<double, 6, 6> AtA = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> Atb = Eigen::Matrix<double, 6, 1>::Zero();

@@ -166,6 +166,9 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
     delta = compose(delta, more);
     rep.transform = compose(rep.transform, more);
     rep.method += " + point-to-plane ICP on B's two surfaces";
+    double sq = 0;  // the base points' residual under the final transform
+    for (long i = 0; i < src.rows(); ++i) sq += (rep.transform.apply(src.row(i).transpose()) - Vec3(dst.row(i).transpose())).squaredNorm();
+    rep.rms_after = std::sqrt(sq / static_cast<double>(src.rows()));
   }
   for (int l = 0; l < expr.base.size(); ++l)
     if (expr.base.target.row(l).allFinite())
@@ -209,6 +212,7 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     // expression's change, not A's identity turning into B's again, and whatever of A the first
     // fit left stays as it was and cancels in R1 - R0. (Starting from R0 with F as the rest
     // shape measured 2.37 / 2.39 mm on the shared cases, clean / noisy, against 2.33 / 2.33.)
+    // D, in mean edges, then follows R0's edges, which differ from F's by B's scale alone.
     r.fit = fit.run(in.F.at_rest(r.neutral_fit->positions), in.T, in.base, observer);
   } else {
     r.fit = fit.run(in.F, in.T, in.base, observer);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <limits>
+#include <stdexcept>
 
 namespace mimic {
 
@@ -126,6 +127,7 @@ double Mesh::mean_edge_length() const {
 }
 
 Points Mesh::low_pass(Points d, double edges) const {
+  if (d.rows() != n_vertices()) throw std::invalid_argument("low_pass: one row per vertex is needed");
   const int rounds = static_cast<int>(std::lround(2.0 * edges * edges));
   if (rounds <= 0) return d;
   std::vector<std::vector<int>> ring(n_vertices());
@@ -134,8 +136,10 @@ Points Mesh::low_pass(Points d, double edges) const {
   Points next(d.rows(), 3);
   for (int r = 0; r < rounds; ++r) {
     for (int v = 0; v < n_vertices(); ++v) {
-      next.row(v) = d.row(v);
-      if (ring[v].empty()) continue;
+      if (ring[v].empty()) {
+        next.row(v) = d.row(v);
+        continue;
+      }
       Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
       for (int u : ring[v]) mean += d.row(u);
       next.row(v) = 0.5 * d.row(v) + 0.5 * mean / static_cast<double>(ring[v].size());

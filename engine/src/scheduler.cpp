@@ -16,6 +16,19 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+// Brings `crossing`, the intersecting pairs of the shape last tested that are not in `allowed`
+// (sorted), up to date for X, where only the triangles in `changed` (marked in `changed_mark`)
+// have a corner that moved: a pair's status can change only if one of its triangles moved.
+void update_crossings(std::vector<std::pair<int, int>>& crossing, const Triangles& faces, const Points& X,
+                      const std::vector<int>& changed, const std::vector<char>& changed_mark,
+                      const std::vector<std::pair<int, int>>& allowed) {
+  crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
+                                [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
+                 crossing.end());
+  for (const auto& pr : self_intersecting_pairs_involving(faces, X, changed))
+    if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+}
+
 // Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
 // triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
 // that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
@@ -49,11 +62,7 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
       if (moved[faces(f, 0)] || moved[faces(f, 1)] || moved[faces(f, 2)]) changed.push_back(f), changed_mark[f] = 1;
     X = Y;
 
-    crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
-                                  [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
-                   crossing.end());
-    for (const auto& pr : self_intersecting_pairs_involving(faces, X, changed))
-      if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+    update_crossings(crossing, faces, X, changed, changed_mark, allowed);
     if (check_flips) {
       Triangles sub(changed.size(), 3);
       for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
@@ -134,21 +143,21 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved) {
   std::vector<std::vector<int>> vface(n);
   for (int f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) vface[faces(f, c)].push_back(f);
-  Points d = to - P;
-  std::vector<std::pair<int, int>> crossing;  // pairs crossing in P + d and not in F
-  for (const auto& pr : self_intersecting_pairs(faces, to))
+  Points X = to;  // only the rows untangle moves change, so the rest stay exactly as given
+  std::vector<std::pair<int, int>> crossing;  // pairs crossing in X and not in F
+  for (const auto& pr : self_intersecting_pairs(faces, X))
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
   std::vector<char> touched(n, 0);
   for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
-    // Each corner of a crossing pair goes halfway to the pair's mean offset (averaged over the
-    // pairs it is in): the pair's relative offset halves, toward F's relative position, which
-    // did not cross, while the pair as a whole keeps moving with the expression.
+    // Each corner of a crossing pair goes halfway to the pair's mean offset from F (averaged
+    // over the pairs it is in): the pair's relative offset halves, toward F's relative position,
+    // which did not cross, while the pair as a whole keeps moving with the expression.
     Points sum = Points::Zero(n, 3);
     Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
     for (const auto& pr : crossing) {
       Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
       for (int f : {pr.first, pr.second})
-        for (int c = 0; c < 3; ++c) mean += d.row(faces(f, c)) / 6.0;
+        for (int c = 0; c < 3; ++c) mean += (X.row(faces(f, c)) - P.row(faces(f, c))) / 6.0;
       for (int f : {pr.first, pr.second})
         for (int c = 0; c < 3; ++c) sum.row(faces(f, c)) += mean, count[faces(f, c)] += 1;
     }
@@ -156,19 +165,15 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved) {
     std::vector<int> changed;  // the triangles with a corner moved
     for (int v = 0; v < n; ++v) {
       if (count[v] == 0) continue;
-      d.row(v) = 0.5 * d.row(v) + 0.5 * sum.row(v) / count[v];
+      X.row(v) = P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v];
       touched[v] = 1;
       for (int f : vface[v])
         if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);
     }
-    crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
-                                  [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
-                   crossing.end());
-    for (const auto& pr : self_intersecting_pairs_involving(faces, P + d, changed))
-      if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+    update_crossings(crossing, faces, X, changed, changed_mark, allowed);
   }
   if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
-  return P + d;
+  return X;
 }
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {

@@ -44,7 +44,7 @@ class Displacement final : public Transfer {
       const auto rot = local_rotations(F, R0, rings_);
       for (int v = 0; v < F.n_vertices(); ++v) d.row(v) = (rot[v] * d.row(v).transpose()).transpose();
     }
-    // Offsets of a uniform shift or of no change stay exactly as they are.
+    // Offsets of a uniform shift or of no change stay as they are (up to rounding).
     if (smooth_ > 0) d = F.low_pass(std::move(d), smooth_);
     return F.positions() + d;
   }

@@ -59,7 +59,7 @@ class Mesh {
 
   // Per-vertex values (#V by 3) averaged over a spot about `edges` edges across: round(2 edges^2)
   // rounds of putting each value halfway to its one-ring mean (a Gaussian-like kernel, on the
-  // mesh's connectivity). A constant field stays exactly as it is.
+  // mesh's connectivity). A constant field stays as it is, up to rounding.
   Points low_pass(Points values, double edges) const;
 
   const TriMesh& openmesh() const { return m_; }
