@@ -159,7 +159,7 @@ Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int ite
   if (iterations <= 0 || n < 6 || fixed.size() < 6) return total;
   Points X = moving;
   std::vector<int> nearest(n);
-  Eigen::VectorXd r(n), r_signed(n);
+  Eigen::VectorXd r(n);  // signed residual along the fixed normal, of the pairs off the border
   keep = std::clamp(keep, 0.0, 1.0);
   for (int it = 0; it < iterations; ++it) {
     // Each step turns about the moving points' current centroid c, which keeps the 6 by 6
@@ -173,12 +173,11 @@ Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int ite
       const int j = fixed.index().nearest(x, std::numeric_limits<double>::infinity());
       const bool ok = j >= 0 && (fixed.on_border.empty() || !fixed.on_border[j]);
       nearest[i] = ok ? j : -1;
-      r_signed[i] = ok ? (x - fixed.points.row(j).transpose()).dot(fixed.normals.row(j).transpose()) : 0.0;
-      r[i] = ok ? std::abs(r_signed[i]) : std::numeric_limits<double>::infinity();
+      r[i] = ok ? (x - fixed.points.row(j).transpose()).dot(fixed.normals.row(j).transpose()) : 0.0;
     }
     std::vector<double> sorted;  // the residuals of the pairs off the border
     for (long i = 0; i < n; ++i)
-      if (nearest[i] >= 0) sorted.push_back(r[i]);
+      if (nearest[i] >= 0) sorted.push_back(std::abs(r[i]));
     const long m = std::min<long>(sorted.size(), std::max<long>(6, static_cast<long>(keep * sorted.size())));
     if (m < 6) break;  // too few pairs to fix a rigid motion
     std::nth_element(sorted.begin(), sorted.begin() + (m - 1), sorted.end());
@@ -187,12 +186,12 @@ Similarity icp_point_to_plane(const Points& moving, const Target& fixed, int ite
     Eigen::Matrix<double, 6, 6> AtA = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> Atb = Eigen::Matrix<double, 6, 1>::Zero();
     for (long i = 0; i < n; ++i) {
-      if (nearest[i] < 0 || r[i] > cut) continue;
+      if (nearest[i] < 0 || std::abs(r[i]) > cut) continue;
       const Vec3 x = X.row(i).transpose() - c, nrm = fixed.normals.row(nearest[i]).transpose();
       Eigen::Matrix<double, 6, 1> a;
       a << x.cross(nrm), nrm;
       AtA += a * a.transpose();
-      Atb -= a * r_signed[i];
+      Atb -= a * r[i];
     }
     const Eigen::Matrix<double, 6, 1> sol = AtA.ldlt().solve(Atb);
     if (!sol.allFinite()) break;

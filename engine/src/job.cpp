@@ -229,8 +229,9 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     // truths flip 10-36), where a fit that flips them is crumpling. And no rings: this is one
     // step from F, and holding back only the crossing triangles keeps the rest of the expression.
     if (opt.schedule.guard) {
-      r.positions = untangle(in.F, r.positions, 100, &r.transfer_untangled);
-      r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
+      int left = 0;
+      r.positions = untangle(in.F, r.positions, 100, &r.transfer_untangled, &left);
+      if (left > 0) r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
     }
     r.ms_transfer = ms_since(t1);
   }

@@ -135,7 +135,7 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
   return out;
 }
 
-Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved) {
+Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left) {
   const Triangles faces = F.faces();
   const Points P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
@@ -173,6 +173,7 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved) {
     update_crossings(crossing, faces, X, changed, changed_mark, allowed);
   }
   if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
+  if (crossing_left) *crossing_left = static_cast<int>(crossing.size());
   return X;
 }
 

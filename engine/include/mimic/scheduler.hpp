@@ -106,9 +106,11 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // surfaces in contact in F (lips closed at the mouth corners, lids, a fold) that an expression
 // presses together, where the smallest change that keeps them apart is to share their motion;
 // holding them back at F instead costs the whole motion of the region (on the shared smile,
-// 2.91 against 2.10 mm on the moving vertices). The result may still cross after `max_rounds`:
-// follow with guard_toward. `moved` counts the vertices changed.
-Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr);
+// 2.91 against 2.10 mm on the moving vertices). The result may still cross after `max_rounds`
+// (`crossing_left` counts the pairs): then follow with guard_toward. `moved` counts the vertices
+// changed.
+Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr,
+                int* crossing_left = nullptr);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);
