@@ -198,22 +198,31 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
   step_fraction(options_.step, 1, 1);  // validates the rule up front
 }
 
-TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer) {
+TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
+                              const Points* start) {
   const int K = options_.iterations;
   const double D = resolve_radius(options_, F);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
+  if (start && (start->rows() != F.n_vertices() || !start->allFinite()))
+    throw std::logic_error("Scheduler::run: the start shape must be finite and have F's vertex count");
 
   Mesh R = F;
+  if (start) R.set_positions(*start);
   for (int v = 0; v < R.n_vertices(); ++v) R.set_base_id(v, -1);
   for (int l = 0; l < base.size(); ++l)
     if (base.ref_vertex[l] >= 0) R.set_base_id(base.ref_vertex[l], l);
-  p_.deformation->precompute(F);
-
-  const Triangles faces = F.faces();
+  // The same F as last time (a video's frames all deform one rest shape): its factorisations
+  // and intersections stand. Compared exactly, so a changed F is never mistaken for the old one.
   const Points rest = F.positions();
-  // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
-  const std::vector<std::pair<int, int>> allowed =
-      options_.guard ? self_intersecting_pairs(faces, F.positions()) : std::vector<std::pair<int, int>>{};
+  if (rest_.rows() != rest.rows() || rest_ != rest || faces_.rows() != F.n_faces()) {
+    p_.deformation->precompute(F);
+    faces_ = F.faces();
+    // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
+    allowed_ = options_.guard ? self_intersecting_pairs(faces_, rest) : std::vector<std::pair<int, int>>{};
+    rest_ = rest;
+  }
+  const Triangles& faces = faces_;
+  const std::vector<std::pair<int, int>>& allowed = allowed_;
   TransferResult result;
   const auto patches = base_patches(F, base, options_.base_rings);
   if (options_.warm_start) {

@@ -4,6 +4,13 @@
 // small `stay` term holds still what no constraint reaches (and keeps the system regular).
 // L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
 // Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
+// With unmatched=hold every vertex carries the pair weight w, a vertex without a pair toward
+// where it is now: the system's diagonal then changes only with the set of base points, so one
+// factorisation serves every iteration (and every frame of a video), and a solve is three
+// back-substitutions. The base points' warm start (no pairs) keeps its own factorisation, with
+// only `stay` on the unpaired vertices: it carries the largest motion, which a held mesh would
+// resist. With `free` (the seed's) only paired vertices carry w, and each new pair set
+// refactors the values.
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <stdexcept>
@@ -59,7 +66,8 @@ class Laplacian final : public Deformation {
       : w_(p.get_double("weight")),
         wb_(p.get_double("base_weight")),
         stay_(p.get_double("stay")),
-        cotan_(p.get_string("weights") == "cotan") {
+        cotan_(p.get_string("weights") == "cotan"),
+        hold_(p.get_string("unmatched") == "hold") {
     if (w_ < 0 || wb_ < 0 || stay_ < 0) throw InputError("laplacian: weights must not be negative");
   }
 
@@ -71,23 +79,43 @@ class Laplacian final : public Deformation {
     I.setIdentity();
     // The identity puts every diagonal entry into the pattern, so changing constraint sets
     // change values only and the symbolic analysis stays valid.
-    system_.analyse(SpMat(L.transpose() * L) + 0.0 * I);
+    const SpMat LtL = SpMat(L.transpose() * L) + 0.0 * I;
+    system_.analyse(LtL);
+    if (hold_) warm_.analyse(LtL);
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
                const IterationContext&) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
-    const SoftTerms soft = soft_terms(P, pairs, w_, base, wb_, stay_);
-    system_.factorize(soft.diag, "laplacian");
-    return system_.solve(Ltdelta_ + soft.rhs);
+    const bool warm = hold_ && pairs.empty();
+    const SoftTerms soft = soft_terms(P, hold_ && !warm ? held(P, pairs) : pairs, w_, base, wb_, stay_);
+    ShiftedCholesky& system = warm ? warm_ : system_;
+    system.factorize(soft.diag, "laplacian");
+    return system.solve(Ltdelta_ + soft.rhs);
   }
 
  private:
   double w_, wb_, stay_;
-  bool cotan_;
+  bool cotan_, hold_;
   Eigen::MatrixXd Ltdelta_;
   ShiftedCholesky system_;  // LᵀL + the soft terms' diagonal
+  ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold
+
+  // `pairs` (at most one per vertex, as the scheduler gives them) plus, for every vertex
+  // without one, a constraint of the same weight toward its current position.
+  static std::vector<Constraint> held(const Points& P, const std::vector<Constraint>& pairs) {
+    std::vector<Constraint> out = pairs;
+    std::vector<char> has(P.rows(), 0);
+    for (const Constraint& c : pairs) {
+      if (has[c.vertex] || c.weight != 1.0)
+        throw std::logic_error("laplacian: unmatched=hold needs one pair of weight 1 per vertex");
+      has[c.vertex] = 1;
+    }
+    for (int v = 0; v < P.rows(); ++v)
+      if (!has[v]) out.push_back({v, Vec3(P.row(v).transpose()), 1.0});
+    return out;
+  }
 };
 
 }  // namespace
@@ -100,7 +128,11 @@ StrategyInfo<Deformation> laplacian_info() {
            {"base_weight", ParamType::Double, "1", "weight of each base-point constraint"},
            {"stay", ParamType::Double, "0.01",
             "weight pulling every vertex toward where it is now; holds regions T does not see"},
-           {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}}},
+           {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}},
+           {"unmatched", ParamType::Choice, "free",
+            "free: vertices without a pair feel only 'stay'; hold: they are held where they are with "
+            "weight w, which fixes the system (factored once per run, not per iteration)",
+            {"free", "hold"}}},
           [](const Params& p) { return std::make_unique<Laplacian>(p); }};
 }
 

@@ -32,14 +32,21 @@ class ShiftedCholesky {
       base_diag_[i] = A_.valuePtr()[diag_idx_[i]];
     }
     solver_.analyzePattern(A_);
+    factored_ = false;
   }
 
   // Factors A + diag(shift) (#n). `who` names the strategy in the error.
+  // The same shift as the last factorisation is not factored again: a formulation whose
+  // weights stay fixed (see `laplacian`'s unmatched=hold) pays one factorisation per run.
   void factorize(const Eigen::VectorXd& shift, const std::string& who) {
+    if (factored_ && shift.size() == last_shift_.size() && shift == last_shift_) return;
+    factored_ = false;
     for (int i = 0; i < static_cast<int>(diag_idx_.size()); ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + shift[i];
     solver_.factorize(A_);
     if (solver_.info() != Eigen::Success)
       throw std::runtime_error(who + ": the system is singular (raise 'stay' or add constraints)");
+    last_shift_ = shift;
+    factored_ = true;
   }
 
   // (A + diag(shift))^-1 rhs, for the last factorisation; rhs is n by any.
@@ -49,6 +56,8 @@ class ShiftedCholesky {
   SpMat A_;
   Eigen::VectorXd base_diag_;
   std::vector<int> diag_idx_;  // where each diagonal entry sits in A_'s values
+  Eigen::VectorXd last_shift_;  // the shift of the factorisation in solver_, if factored_
+  bool factored_ = false;
   Eigen::CholmodSupernodalLLT<SpMat> solver_;
 };
 

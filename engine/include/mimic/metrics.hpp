@@ -16,9 +16,6 @@
 
 namespace mimic {
 
-// Triangles as vertex ids, #F by 3 (what Mesh::faces() returns).
-using Triangles = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
-
 // ---- ground-truth error ------------------------------------------------------------------
 
 // Statistics of the per-vertex distances d_i = |R_i - G_i|, world units.

@@ -82,15 +82,21 @@ struct Pipeline {
 class Scheduler {
  public:
   Scheduler(Pipeline pipeline, SchedulerOptions options);
-  // Runs the transfer of F onto T. T and the base points must already be in F's frame. R
-  // starts at F's positions, which are also the rest shape the deformation keeps and the guard
-  // checks flips against.
-  TransferResult run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer = nullptr);
+  // Runs the transfer of F onto T. T and the base points must already be in F's frame. F's
+  // positions are the rest shape the deformation keeps and the guard checks flips against; R
+  // starts there, or at `start` (#V by 3, F's topology) when given, as when tracking a video
+  // from the previous frame's fit. What depends on F alone (the deformation's precompute, F's
+  // own intersections) is computed once for a run of calls with the same F.
+  TransferResult run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer = nullptr,
+                     const Points* start = nullptr);
   const SchedulerOptions& options() const { return options_; }
 
  private:
   Pipeline p_;
   SchedulerOptions options_;
+  Points rest_;  // the F the deformation was last precomputed on (empty: none yet)
+  Triangles faces_;
+  std::vector<std::pair<int, int>> allowed_;  // F's own intersecting triangle pairs
 };
 
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as

@@ -8,6 +8,8 @@ namespace mimic {
 using Vec3 = Eigen::Vector3d;
 // #points by 3, one point per row, world units (the reference mesh's units).
 using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+// Triangles as vertex ids, #F by 3 (what Mesh::faces() returns).
+using Triangles = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 // One candidate correspondence: target point `target` (index into the Target) is matched to
 // mesh vertex `vertex`. `error` is the strategy's own score (E' for `ratio`, distance for
