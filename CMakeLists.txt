@@ -19,6 +19,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(doctest REQUIRED)
+find_package(TinyGLTF REQUIRED)
 # SuiteSparse 5.12 on Debian ships no CMake package for CHOLMOD: find the libraries by name.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 foreach(lib cholmod amd colamd camd ccolamd suitesparseconfig)
@@ -44,7 +45,7 @@ target_include_directories(mimic_engine PUBLIC
 target_compile_features(mimic_engine PUBLIC cxx_std_17)
 target_link_libraries(mimic_engine
   PUBLIC Eigen3::Eigen OpenMeshCore OpenMP::OpenMP_CXX
-  PRIVATE flann::flann_cpp nlohmann_json::nlohmann_json PNG::PNG ${CMAKE_DL_LIBS})
+  PRIVATE flann::flann_cpp nlohmann_json::nlohmann_json PNG::PNG TinyGLTF::TinyGLTF ${CMAKE_DL_LIBS})
 target_compile_definitions(mimic_engine PUBLIC _USE_MATH_DEFINES)
 # Calls inside the engine need not go through the PLT as if a plugin could replace them.
 target_compile_options(mimic_engine PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev      # command line
   nlohmann-json3-dev  # reports and camera.json
   libpng-dev        # 16-bit depth images
+  libtinygltf-dev   # glTF 2.0: the animated A.glb of a sequence
   doctest-dev       # tests
   librsvg2-bin      # rsvg-convert: SVG snapshots to PNG (docs only)
 )

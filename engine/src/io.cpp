@@ -369,6 +369,11 @@ void OutputBatch::text(const std::string& path, const std::string& content) {
   if (!out) input_error(path, "cannot write the file");
 }
 
+std::string OutputBatch::file(const std::string& path) {
+  files_.emplace_back(temp_name(path), path);
+  return files_.back().first;
+}
+
 void OutputBatch::commit() {
   for (const auto& [tmp, path] : files_)
     if (std::rename(tmp.c_str(), path.c_str()) != 0) input_error(path, "cannot move the finished file into place");

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mimic/error.hpp"
+#include "report_json.hpp"
 
 namespace mimic {
 
@@ -21,10 +22,9 @@ std::string stem(const std::string& path) {
   return ext.empty() ? path : path.substr(0, path.size() - ext.size());
 }
 
-// The base points the alignment uses, per JobOptions::align_points; `robust` tells whether to
-// fit them robustly (all points, some of which the expression moved) or by least squares.
-// May return fewer than 3.
-std::vector<int> alignment_ids(const BasePoints& base, const std::string& spec, bool& robust) {
+}  // namespace
+
+std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& spec, bool& robust) {
   robust = spec == "all";
   if (spec != "auto") return base.select(spec);
   std::vector<int> ids = base.select(kStableBasePoints);
@@ -32,7 +32,6 @@ std::vector<int> alignment_ids(const BasePoints& base, const std::string& spec, 
   robust = true;
   return base.usable_ids();
 }
-}  // namespace
 
 PipelineSpec PipelineSpec::parse(const std::string& text) {
   std::vector<std::string> parts;
@@ -59,10 +58,7 @@ std::string PipelineSpec::str() const {
   return s + "+" + deformation.str();
 }
 
-Inputs load_inputs(const JobOptions& opt) {
-  const auto t0 = Clock::now();
-  Inputs in;
-  in.F = read_mesh(opt.reference);
+void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
   const bool depth = extension(opt.target) == ".png";
   DepthImage image;
   Camera cam;
@@ -72,13 +68,12 @@ Inputs load_inputs(const JobOptions& opt) {
   }
   if (depth) {
     image = read_depth_png(opt.target);
-    in.T = depth_to_target(image, cam, opt.depth, opt.target);
+    T = depth_to_target(image, cam, opt.depth, opt.target);
   } else {
-    in.T = read_target(opt.target);
+    T = read_target(opt.target);
   }
-  read_reference_base(opt.base_reference, in.F, in.base);
   Eigen::MatrixX2d pixels;
-  read_target_base(opt.base_target, in.base, depth ? &pixels : nullptr);
+  read_target_base(opt.base_target, base, depth ? &pixels : nullptr);
   if (depth)
     for (int l = 0; l < pixels.rows(); ++l) {
       if (!pixels.row(l).allFinite()) continue;
@@ -87,8 +82,16 @@ Inputs load_inputs(const JobOptions& opt) {
         input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
                                          std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
                                          std::to_string(cam.height) + " image");
-      if (l < in.base.target.rows()) in.base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
+      if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
     }
+}
+
+Inputs load_inputs(const JobOptions& opt) {
+  const auto t0 = Clock::now();
+  Inputs in;
+  in.F = read_mesh(opt.reference);
+  read_reference_base(opt.base_reference, in.F, in.base);
+  read_view(opt, in.T, in.base);
   for (int l = 0; l < in.base.size(); ++l)
     if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
       in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +
@@ -98,7 +101,7 @@ Inputs load_inputs(const JobOptions& opt) {
 
   const auto t1 = Clock::now();
   bool robust = false;
-  const std::vector<int> ids = alignment_ids(in.base, opt.align_points, robust);
+  const std::vector<int> ids = alignment_base_ids(in.base, opt.align_points, robust);
   if (ids.size() < 3)
     input_error(opt.base_reference, "--align-points '" + opt.align_points + "' picks " + std::to_string(ids.size()) +
                                         " usable base point(s); the alignment needs at least 3");
@@ -136,7 +139,7 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
   for (int l = 0; l < both.size(); ++l)
     if (!neutral.base.usable(l)) both.target.row(l).setConstant(std::numeric_limits<double>::quiet_NaN());
   bool robust = false;
-  const std::vector<int> ids = alignment_ids(both, opt.align_points, robust);
+  const std::vector<int> ids = alignment_base_ids(both, opt.align_points, robust);
   if (ids.size() < 3) return;  // keep the alignment to A
   const Similarity back = expr.alignment.transform.inverse();  // F's frame -> expression camera
   Points src(ids.size(), 3), dst(ids.size(), 3);
@@ -261,8 +264,6 @@ std::string format_ranges(const std::vector<int>& ids) {
   return s.empty() ? "none" : s;
 }
 
-namespace {
-
 nlohmann::json alignment_json(const AlignmentReport& a) {
   const Similarity& S = a.transform;
   return {{"method", a.method},
@@ -274,6 +275,8 @@ nlohmann::json alignment_json(const AlignmentReport& a) {
           {"pairs", a.pairs}, {"inliers", a.inliers},
           {"rms_before", a.rms_before}, {"rms_after", a.rms_after}};
 }
+
+namespace {
 
 nlohmann::json iterations_json(const TransferResult& result, const std::vector<std::string>& fnames,
                                nlohmann::json& totals) {

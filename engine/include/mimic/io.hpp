@@ -34,6 +34,8 @@ class OutputBatch {
   ~OutputBatch();
   void mesh(const std::string& path, const Mesh& topology, const Points& positions);
   void text(const std::string& path, const std::string& content);
+  // For a writer of its own: the temporary path to write `path`'s content to.
+  std::string file(const std::string& path);
   void commit();
 
  private:

@@ -27,6 +27,11 @@ struct PipelineSpec {
 // corners (the canthi sit on bone), by name.
 inline constexpr const char* kStableBasePoints = "nose*,*eye*corner*";
 
+// The usable base points an alignment uses, per JobOptions::align_points; `robust` tells
+// whether to fit them robustly (all points, some of which the expression moved) or by least
+// squares. May return fewer than 3.
+std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& spec, bool& robust);
+
 struct JobOptions {
   std::string reference;       // F: a mesh file
   std::string target;          // T: a cloud, a mesh, or a depth PNG (then `camera` is needed)
@@ -70,6 +75,10 @@ struct Inputs {
 };
 
 Inputs load_inputs(const JobOptions& opt);
+// The target side of load_inputs: T from opt.target (in its own frame) and the target base
+// points from opt.base_target into `base`, whose reference side is already read. Pixel base
+// points are looked up in the depth image. Does not validate the pairing.
+void read_view(const JobOptions& opt, Target& T, BasePoints& base);
 // Re-aligns the expression inputs onto the neutral ones, since both views show B: from the
 // base points both have (chosen as `opt.align_points` says), then by `opt.neutral_icp` rounds
 // of trimmed point-to-plane ICP of the expression surface onto the neutral one, which the

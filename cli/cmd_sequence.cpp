@@ -1,0 +1,153 @@
+// `mimic sequence`: a depth video of B in, A performing the same out (A.glb, sequence.json).
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "mimic/gltf.hpp"
+#include "mimic/sequence.hpp"
+
+namespace mimic::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+// A progress bar with frames/s and ETA on a terminal; nothing otherwise (--verbose: a line a frame).
+class FrameProgress {
+ public:
+  FrameProgress(const Globals& g, int frames) : g_(g), frames_(frames), tty_(isatty(2) && !g.quiet && !g.verbose) {}
+  void frame(const FrameReport& r, int done, double ms_elapsed) {
+    const double fps = 1000.0 * done / std::max(ms_elapsed, 1e-9);
+    if (g_.verbose && !g_.quiet)
+      std::fprintf(stderr, "frame %d/%d  %d points  base %zu used, %zu missing%s  pairs %d  kept %d  untangled %d  "
+                   "held %d  (load %.0f, align %.0f, fit %.0f, transfer %.0f, write %.0f ms)\n",
+                   r.index, frames_, r.target_points, r.base_used.size(), r.base_missing.size(),
+                   r.pose_reset ? "  pose reset" : "", r.pairs_found, r.pairs_kept, r.untangled, r.held_back,
+                   r.ms_load, r.ms_align, r.ms_fit, r.ms_transfer, r.ms_write);
+    if (!tty_) return;
+    const int width = 30, fill = width * done / frames_;
+    std::fprintf(stderr, "\r[%s%s] %d/%d frames  %.1f frames/s  ETA %.0f s ", std::string(fill, '#').c_str(),
+                 std::string(width - fill, '.').c_str(), done, frames_, fps, (frames_ - done) / std::max(fps, 1e-9));
+    if (done == frames_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  const Globals& g_;
+  int frames_;
+  bool tty_;
+};
+
+}  // namespace
+
+Command add_sequence(CLI::App& app, Globals& g) {
+  auto* cmd = app.add_subcommand("sequence", "animate F from a depth video of B: A.glb, sequence.json");
+  struct State {
+    SequenceOptions seq;
+    std::string frames, base_frames, out, pipeline = kSequencePipeline;
+    bool obj = false;
+  };
+  auto st = std::make_shared<State>();
+  JobOptions& job = st->seq.job;
+  job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (README, "Two fits")
+  cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  cmd->add_option("-r,--reference", job.reference, "F, A's neutral mesh")->required();
+  cmd->add_option("--base-ref", job.base_reference, "base points on F")->required();
+  cmd->add_option("--camera", job.camera, "camera.json of the depth frames")->required();
+  cmd->add_option("--frames", st->frames,
+                  "the depth frames: a printf pattern (depth/frame_%04d.png), a folder, or a list file")->required();
+  cmd->add_option("--base-target", st->base_frames, "each frame's base points: a pattern, a folder or a list file")
+      ->required();
+  cmd->add_option("-o,--out", st->out, "output folder: A.glb, sequence.json (and frame_NNNN.obj with --obj)")->required();
+  auto* nf = cmd->add_option("--neutral-frame", st->seq.neutral_frame, "the frame B is at rest in (0-based)")
+                 ->check(kNonNegative)->capture_default_str();
+  auto* tn = cmd->add_option("--target-neutral", job.target_neutral, "a separate neutral depth image of B instead");
+  cmd->add_option("--base-target-neutral", job.base_target_neutral, "its base points")->needs(tn);
+  cmd->add_option("--camera-neutral", job.camera_neutral, "its camera.json, if not --camera's")->needs(tn);
+  tn->excludes(nf);
+  cmd->add_option("--fps", st->seq.fps, "frames per second of the video (the animation plays at this rate)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_flag("--obj", st->obj, "also write frame_NNNN.obj, one mesh per frame");
+  cmd->add_option("--pipeline", st->pipeline, "corr+filter+...+deform for every fit (see 'mimic list')")->capture_default_str();
+  cmd->add_option_function<std::string>(
+      "--transfer", [st](const std::string& s) { st->seq.job.transfer = StrategySpec::parse(s); },
+      "transfer strategy for R0 -> R1 of each frame (default displacement)");
+  cmd->add_option("--frame-iterations", st->seq.iterations, "fit iterations per frame, from the last frame's fit")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--frame-icp", st->seq.icp, "ICP rounds per frame aligning it onto the neutral view")
+      ->check(kNonNegative)->capture_default_str();
+  cmd->add_option("--neutral-icp", job.neutral_icp, "ICP rounds for the first frame and after a pose reset")
+      ->check(kNonNegative)->capture_default_str();
+  cmd->add_option("--smooth-cutoff", st->seq.min_cutoff, "base points' temporal filter: cut-off at rest, Hz")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--smooth-beta", st->seq.beta,
+                  "base points' temporal filter: Hz added per mean edge of F per second of speed (0: fixed cut-off)")
+      ->check(kNonNegative)->capture_default_str();
+  cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
+      ->capture_default_str();
+  add_schedule_options(*cmd, job.schedule);
+  add_depth_options(*cmd, job.depth);
+
+  return {cmd, [&g, st] {
+    namespace fs = std::filesystem;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+    SequenceOptions& seq = st->seq;
+    seq.job.pipeline = PipelineSpec::parse(st->pipeline);
+    make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read
+    g.registry.transfer.create(seq.job.transfer);
+    if (seq.job.has_neutral() && seq.job.base_target_neutral.empty())
+      throw InputError("--target-neutral needs --base-target-neutral, its own base points");
+    seq.frames = list_frames(st->frames, ".png");
+    seq.base_frames = list_frames(st->base_frames, ".txt");
+    if (fs::exists(st->out) && !fs::is_directory(st->out)) input_error(st->out, "exists and is not a folder");
+
+    SequenceTracker tracker(g.registry, seq);
+    const int n = tracker.frames();
+    if (!g.quiet)
+      std::fprintf(stderr, "F: %d vertices; %d frames at %g fps; neutral fitted in %.0f ms\n",
+                   tracker.reference().n_vertices(), n, seq.fps, tracker.ms_neutral());
+    GlbAnimationWriter glb(st->out + "/A.glb", tracker.reference(), seq.fps);
+    std::vector<FrameReport> reports;
+    FrameProgress progress(g, n);
+    g_stop = 0;
+    auto old = std::signal(SIGINT, [](int) { g_stop = 1; });
+    const double ms_start = elapsed();
+    for (int i = 0; i < n && !g_stop; ++i) {
+      FrameReport r;
+      const Points A = tracker.track(i, r);
+      const auto tw = std::chrono::steady_clock::now();
+      glb.add_frame(A);
+      if (st->obj) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%04d.obj", i);
+        OutputBatch one;  // each frame's file appears whole
+        one.mesh(st->out + name, tracker.reference(), A);
+        one.commit();
+      }
+      r.ms_write = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tw).count();
+      reports.push_back(r);
+      progress.frame(r, i + 1, elapsed() - ms_start);
+    }
+    std::signal(SIGINT, old);
+    if (g_stop) {
+      std::cerr << "\nmimic: cancelled after " << reports.size() << " frames; A.glb and sequence.json not written\n";
+      return 130;
+    }
+    OutputBatch batch;  // both or neither
+    glb.write(batch);
+    batch.text(st->out + "/sequence.json", sequence_json(seq, tracker, reports, elapsed()));
+    batch.commit();
+    if (!g.quiet)
+      std::fprintf(stderr, "wrote %s/A.glb and sequence.json%s: %d frames in %.1f s (%.1f frames/s end to end)\n",
+                   st->out.c_str(), st->obj ? " and frame_NNNN.obj" : "", n, elapsed() / 1000.0,
+                   1000.0 * n / elapsed());
+    return 0;
+  }};
+}
+
+}  // namespace mimic::cli
