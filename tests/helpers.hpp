@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -155,10 +156,26 @@ struct GridCase {
   }
 };
 
-// The shared face data, or "" where ../shared is absent (tests then say they skipped).
-inline std::string shared_faces() {
-  const std::string d = std::string(MIMIC_SHARED_DIR) + "/data/faces";
-  return exists(d + "/README.md") ? d : "";
-}
+// `rel` under the shared data folder beside the checkout (../shared), whether or not it exists.
+inline std::string shared_path(const std::string& rel) { return std::string(MIMIC_SHARED_DIR) + "/" + rel; }
+// The shared face cases; a test reading them starts with MIMIC_REQUIRE_SHARED(faces).
+inline std::string shared_faces() { return shared_path("data/faces"); }
 
 }  // namespace mimic::test
+
+// MIMIC_REQUIRE_SHARED(path): a test that needs shared data (../shared is not part of the
+// checkout) begins with it, e.g.
+//   const std::string seqs = mimic::test::shared_path("data/sequences");
+//   MIMIC_REQUIRE_SHARED(seqs);
+// Where `path` is absent it prints MIMIC_SKIP_MARK with the path and returns from the test.
+// A skipped test must not count as passed, and doctest has no skip of its own, so
+// tests/CMakeLists.txt defines the mark once and gives every CTest test the
+// SKIP_REGULAR_EXPRESSION that matches it: CTest then reports the test as "Not Run (Skipped)".
+#define MIMIC_REQUIRE_SHARED(path)                                           \
+  do {                                                                       \
+    const std::string mimic_required_ = (path);                              \
+    if (!std::filesystem::exists(mimic_required_)) {                         \
+      MESSAGE(MIMIC_SKIP_MARK " " << mimic_required_ << " is absent");       \
+      return;                                                                \
+    }                                                                        \
+  } while (false)

@@ -80,10 +80,7 @@ double max_normal_error(const Target& T, const Vec3& n) {
 
 TEST_CASE("depth: back-projection of the shared depth images equals their clouds") {
   const std::string faces = test::shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   std::vector<std::string> cases;
   for (const auto& e : std::filesystem::directory_iterator(faces))
     if (e.is_directory() && test::exists(e.path().string() + "/camera.json")) cases.push_back(e.path().string());

@@ -1,5 +1,5 @@
-// The face job end to end on a shared case, and the face-specific bad inputs. Tests that need
-// ../shared/data/faces say they were skipped where it is absent.
+// The face job end to end on a shared case, and the face-specific bad inputs. Each test needs
+// ../shared/data/faces, and CTest reports it as skipped where that is absent (MIMIC_REQUIRE_SHARED).
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -25,10 +25,7 @@ std::string transfer_args(const std::string& c, const std::string& out, const st
 
 TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing, without crossing itself") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   const std::string out = temp_dir() + "/bench";
   const auto r = run_mimic("-q bench --cases " + faces + kCase + " --targets clean noisy -o " + out);
   CAPTURE(r.out);
@@ -56,10 +53,7 @@ TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing
 
 TEST_CASE("faces: bad depth inputs give one clear message and exit 2") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   const std::string c = faces + kCase, d = temp_dir(), out = d + "/R.obj";
   auto expect = [&](const std::string& args, const std::string& needle) {
     const auto r = run_mimic(args);
@@ -86,10 +80,7 @@ TEST_CASE("faces: bad depth inputs give one clear message and exit 2") {
 
 TEST_CASE("faces: base points as pixels are looked up in the depth image") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   // The shared B landmarks, projected to pixels with the case's camera (fx = fy = 525).
   const std::string c = faces + kCase, d = temp_dir();
   std::ifstream in(c + "/B_landmarks.txt");
@@ -115,10 +106,7 @@ TEST_CASE("faces: base points as pixels are looked up in the depth image") {
 
 TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face at under half of either baseline") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   const std::string c = faces + kCase, out = temp_dir() + "/bench";
   const auto r = run_mimic("-q bench --cases " + c + " --targets clean --pull plane --transfer displacement -o " + out +
                            " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
@@ -153,10 +141,7 @@ mimic::Similarity pose(const nlohmann::json& m) {
 
 TEST_CASE("faces: the expression view lands on the neutral one at B's true relative head pose") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   // The smile: it moves the nose wings and the eye corners, the base points the alignment to A
   // trusts, so those alone put B's two views 2-3 mm apart.
   const std::string c = faces + "/c04_smile_A-id0_B-id1";
@@ -199,10 +184,7 @@ TEST_CASE("faces: the expression view lands on the neutral one at B's true relat
 
 TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together rather than cross") {
   const std::string faces = shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared/data/faces is absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir(), out = dir + "/smile.obj";
   const auto r = run_mimic(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
                            " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +

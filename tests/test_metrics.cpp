@@ -535,10 +535,7 @@ TEST_CASE("metrics: meshes of different topology are input errors naming both fi
 
 TEST_CASE("metrics: the shared face case reproduces its baselines and its known surface defects") {
   const std::string faces = test::shared_faces();
-  if (faces.empty()) {
-    MESSAGE("skipped: ../shared absent");
-    return;
-  }
+  MIMIC_REQUIRE_SHARED(faces);
   const std::string dir = faces + "/c01_jaw_open_A-id0_B-id1";
   const Mesh F = read_mesh(dir + "/A_neutral.obj"), G = read_mesh(dir + "/A_expr_groundtruth.obj");
   check_same_topology(F, "A_neutral.obj", G, "A_expr_groundtruth.obj");
