@@ -2,6 +2,8 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include "commands.hpp"
 #include "svg.hpp"
@@ -109,26 +111,42 @@ Command add_transfer(CLI::App& app, Globals& g) {
                   "base points the alignment uses: auto (the nose and eye corners by name, else all), all, "
                   "or ids and name patterns, e.g. 'nose*,*eye*corner*,3'")
       ->capture_default_str();
-  cmd->add_option("--icp", st->job.icp, "refine the alignment by this many rounds of trimmed rigid ICP on F")
+  auto* icp = cmd->add_option("--icp", st->job.icp, "refine the alignment by this many rounds of trimmed rigid ICP on F")
       ->check(kNonNegative);
   cmd->add_option("--target-neutral", st->job.target_neutral,
                   "B without the expression (any head pose): fit both, then transfer the change onto F");
-  cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target");
-  cmd->add_option("--camera-neutral", st->job.camera_neutral, "its camera.json, if not --camera's");
-  cmd->add_option_function<std::string>(
-      "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
-      "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')");
-  cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression by deforming F, not R0");
-  cmd->add_option("--neutral-icp", st->job.neutral_icp,
-                  "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
-      ->check(kNonNegative)
-      ->capture_default_str();
+  // The options of the two-fit mode, each with what it does there, for the error without it.
+  const std::vector<std::pair<const CLI::Option*, const char*>> neutral_only{
+      {cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target"),
+       "it gives the neutral image's base points"},
+      {cmd->add_option("--camera-neutral", st->job.camera_neutral, "its camera.json, if not --camera's"),
+       "it is the neutral image's camera"},
+      {cmd->add_option_function<std::string>(
+           "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
+           "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')"),
+       "it puts the change from the neutral fit to the expression fit onto F"},
+      {cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression by deforming F, not R0"),
+       "it makes the expression fit start from F instead of the neutral fit"},
+      {cmd->add_option("--neutral-icp", st->job.neutral_icp,
+                       "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
+           ->check(kNonNegative)
+           ->capture_default_str(),
+       "it aligns the expression view onto the neutral one"}};
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
   add_schedule_options(*cmd, st->job.schedule);
   add_depth_options(*cmd, st->job.depth);
 
-  return {cmd, [&g, st] {
+  return {cmd, [&g, st, icp, neutral_only] {
     JobOptions& job = st->job;
+    // An option that cannot apply is refused, not dropped: the user expects it to change the run.
+    if (!job.has_neutral())
+      for (const auto& [option, what] : neutral_only)
+        if (option->count() > 0)
+          throw InputError(option->get_name() + " needs --target-neutral: " + what +
+                           ", and without a neutral image there is a single fit");
+    if (icp->count() > 0 && job.align == "none")
+      throw InputError("--icp refines the alignment of T to F, and --align none asks for none: "
+                       "give --align rigid or similarity, or drop --icp");
     if (!st->pipeline.empty()) {
       job.pipeline = PipelineSpec::parse(st->pipeline);
     } else {

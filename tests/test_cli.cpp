@@ -1,10 +1,14 @@
-// The `mimic` program as a user meets it: outputs, `list`, `--help`, and errors on bad input
-// (message and exit code 2, nothing written).
+// The `mimic` program as a user meets it: outputs and what the report says, `list`, `--help`,
+// and errors on bad input or options that cannot apply (message and exit code 2, nothing written).
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "helpers.hpp"
+#include "mimic/io.hpp"
 
 using mimic::test::exists;
 using mimic::test::run_mimic;
@@ -127,4 +131,18 @@ TEST_CASE("cli: --align-points that pick fewer than 3 base points are an error n
   CHECK(contains(r.out, "--align-points"));
   CHECK_FALSE(exists(c.out));
   CHECK(run_mimic(c.args("--align-points 0,1,2,3")).code == 0);
+}
+
+TEST_CASE("cli: options that cannot apply are errors naming the option and why, exit 2, no output") {
+  const CliCase c;
+  // Each belongs to the two-fit mode, so without --target-neutral it would change nothing.
+  for (const std::string& opt : std::vector<std::string>{"--transfer displacement", "--neutral-icp 10", "--no-track",
+                                                         "--base-target-neutral " + c.btgt,
+                                                         "--camera-neutral " + c.dir + "/camera.json"}) {
+    const std::string name = opt.substr(0, opt.find(' '));
+    expect_error(c.args(opt), name + " needs --target-neutral: ", c.out);
+  }
+  expect_error(c.args("--align none --icp 5"), "--icp refines the alignment of T to F, and --align none asks for none",
+               c.out);
+  CHECK(run_mimic(c.args("--icp 5")).code == 0);  // with an alignment to refine it applies
 }
