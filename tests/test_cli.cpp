@@ -146,3 +146,35 @@ TEST_CASE("cli: options that cannot apply are errors naming the option and why, 
                c.out);
   CHECK(run_mimic(c.args("--icp 5")).code == 0);  // with an alignment to refine it applies
 }
+
+TEST_CASE("cli: with --icp the report's base-point residual is the one of the transform it reports") {
+  // The grid case's base points say T sits 0.28 below F, its surface says 0.3 above: ICP moves
+  // T onto F, away from the base points' fit, by 0.58.
+  const CliCase c;
+  auto alignment = [&](const std::string& extra) {
+    const auto r = run_mimic(c.args(extra));
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    return nlohmann::json::parse(read_file(c.dir + "/out/R.report.json"))["alignment"];
+  };
+  const auto plain = alignment(""), icp = alignment("--icp 10");
+  REQUIRE(contains(icp["method"].get<std::string>(), "+icp"));
+  CHECK(plain["rms_after"].get<double>() < 1e-6);
+  // The residual recomputed from the files and the reported transform: S(base target) - base ref.
+  const mimic::Points F = mimic::read_mesh(c.ref).positions();
+  std::istringstream targets(read_file(c.btgt));
+  double sq = 0;
+  int n = 0;
+  for (const int v : {11, 18, 81, 88}) {
+    mimic::Vec3 q;
+    targets >> q.x() >> q.y() >> q.z();
+    mimic::Vec3 s;
+    for (int i = 0; i < 3; ++i) {
+      s[i] = icp["translation"][i].get<double>();
+      for (int j = 0; j < 3; ++j) s[i] += icp["scale"].get<double>() * icp["rotation"][i][j].get<double>() * q[j];
+    }
+    sq += (s - F.row(v).transpose()).squaredNorm(), ++n;
+  }
+  CHECK(icp["rms_after"].get<double>() == doctest::Approx(std::sqrt(sq / n)).epsilon(1e-9));
+  CHECK(icp["rms_after"].get<double>() == doctest::Approx(0.58).epsilon(0.01));
+}

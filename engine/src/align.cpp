@@ -59,6 +59,8 @@ double rms_of(const Eigen::VectorXd& r, const std::vector<char>* mask = nullptr)
 
 }  // namespace
 
+double residual_rms(const Similarity& S, const Points& src, const Points& dst) { return rms_of(residuals(S, src, dst)); }
+
 AlignmentReport align_base_points(const Points& target, const Points& reference, const std::string& method,
                                   double inlier_ratio, bool robust) {
   if (method != "none" && method != "rigid" && method != "similarity")

@@ -117,6 +117,8 @@ Inputs load_inputs(const JobOptions& opt) {
     for (long j = 0; j < moved.rows(); ++j) moved.row(j) = in.alignment.transform.apply(moved.row(j).transpose()).transpose();
     in.alignment.transform = compose(in.alignment.transform, icp_refine(moved, in.F.positions(), opt.icp));
     in.alignment.method += "+icp";
+    // ICP moved T off the base-point fit: report the residual of the transform applied.
+    in.alignment.rms_after = residual_rms(in.alignment.transform, src, dst);
   }
   const Similarity& S = in.alignment.transform;
   if (opt.align != "none") {
@@ -169,9 +171,7 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
     delta = compose(delta, more);
     rep.transform = compose(rep.transform, more);
     rep.method += " + point-to-plane ICP on B's two surfaces";
-    double sq = 0;  // the base points' residual under the final transform
-    for (long i = 0; i < src.rows(); ++i) sq += (rep.transform.apply(src.row(i).transpose()) - Vec3(dst.row(i).transpose())).squaredNorm();
-    rep.rms_after = std::sqrt(sq / static_cast<double>(src.rows()));
+    rep.rms_after = residual_rms(rep.transform, src, dst);  // the base points' residual under the final transform
   }
   for (int l = 0; l < expr.base.size(); ++l)
     if (expr.base.target.row(l).allFinite())

@@ -31,8 +31,14 @@ struct AlignmentReport {
   std::string method;  // none | rigid | similarity
   Similarity transform;
   int pairs = 0, inliers = 0;
-  double rms_before = 0.0, rms_after = 0.0;  // base-point residual, world units (inliers after)
+  // The base points' residual, world units: before, and under `transform` (over the inliers of
+  // the base-point fit; once ICP has refined the transform, over every pair it was fitted to).
+  double rms_before = 0.0, rms_after = 0.0;
 };
+
+// The RMS distance from S(src_i) to dst_i over every row, world units. For a residual under a
+// transform that a later step changed (ICP after the base points), so the report stays true.
+double residual_rms(const Similarity& S, const Points& src, const Points& dst);
 
 // Robust to a few wrong pairs: RANSAC over minimal triples (fixed seed) followed by a trimmed
 // refit on the inliers (residual under `inlier_ratio` times the median residual of the best
