@@ -3,9 +3,11 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "helpers.hpp"
 #include "mimic/job.hpp"
@@ -137,6 +139,18 @@ mimic::Similarity pose(const nlohmann::json& m) {
   }
   return S;
 }
+
+// How far apart two head poses are, in mm: the mean over F's vertices x (metres, the model
+// frame A and B share) of |a(x) - b(x)|. A pose error shows where it matters, on the face it
+// moves, in one number whatever mix of rotation and translation it is.
+double pose_gap_mm(const mimic::Points& F, const mimic::Similarity& a, const mimic::Similarity& b) {
+  double sum = 0;
+  for (int v = 0; v < F.rows(); ++v) {
+    const mimic::Vec3 x = F.row(v).transpose();
+    sum += (a.apply(x) - b.apply(x)).norm();
+  }
+  return 1000.0 * sum / static_cast<double>(F.rows());
+}
 }  // namespace
 
 TEST_CASE("faces: the expression view lands on the neutral one at B's true relative head pose") {
@@ -157,18 +171,11 @@ TEST_CASE("faces: the expression view lands on the neutral one at B's true relat
   const auto truth = nlohmann::json::parse(read_file(c + "/B_pose_groundtruth.json"));  // to judge only
   const mimic::Similarity model_to_expr = pose(truth["B_expr"]["T_cam_from_model"]);
   const mimic::Similarity model_to_neutral = pose(truth["B_neutral"]["T_cam_from_model"]);
-  // Mean distance, over A's face, between where each view puts B's model: zero when the views
-  // agree as B's true poses do.
+  // Where each view puts B's model, through its true pose and then its alignment: the same
+  // place when the views agree as B's true poses do.
   auto gap_mm = [&](const mimic::Inputs& expr) {
-    const mimic::Points P = neutral.F.positions();
-    double sum = 0;
-    for (int v = 0; v < P.rows(); ++v) {
-      const mimic::Vec3 x = P.row(v).transpose();
-      const mimic::Vec3 a = expr.alignment.transform.apply(model_to_expr.apply(x));
-      const mimic::Vec3 b = neutral.alignment.transform.apply(model_to_neutral.apply(x));
-      sum += (a - b).norm();
-    }
-    return 1000.0 * sum / P.rows();
+    return pose_gap_mm(neutral.F.positions(), mimic::compose(model_to_expr, expr.alignment.transform),
+                       mimic::compose(model_to_neutral, neutral.alignment.transform));
   };
   for (int icp : {0, 30}) {
     mimic::JobOptions o = job;
@@ -203,4 +210,47 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
   CAPTURE(ev.dump());
   CHECK(ev["self_intersections_introduced"].get<int>() == 0);
   CHECK(ev["moving_mean_mm"].get<double>() < 0.6 * base["do_nothing_active"]["mean"].get<double>());
+}
+
+TEST_CASE("faces: aligning on the nose and eye corners puts B's head nearer its true pose than all base points") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  // The head-pose error the README quotes, per target: pose_gap_mm between B's true pose
+  // followed by mimic's alignment (camera -> F's frame) and no motion at all. It is zero when
+  // the alignment undoes B's true head pose exactly. B_pose_groundtruth.json is read only here.
+  std::vector<std::string> cases;
+  for (const auto& e : std::filesystem::directory_iterator(faces))
+    if (e.is_directory()) cases.push_back(e.path().string());
+  std::sort(cases.begin(), cases.end());
+  REQUIRE(cases.size() == 6);
+  double sum_auto = 0, sum_all = 0, worst_auto = 0, worst_all = 0;
+  for (const auto& c : cases) {
+    const auto truth = nlohmann::json::parse(read_file(c + "/B_pose_groundtruth.json"));
+    const mimic::Similarity model_to_camera = pose(truth["B_expr"]["T_cam_from_model"]);
+    for (const std::string sfx : {"", "_noisy"}) {
+      double error[2];
+      for (int all = 0; all < 2; ++all) {
+        mimic::JobOptions job;  // as `mimic transfer` and `mimic bench` align
+        job.reference = c + "/A_neutral.obj";
+        job.target = c + "/B_expr_depth" + sfx + ".png";
+        job.camera = c + "/camera.json";
+        job.base_reference = c + "/A_landmarks.txt";
+        job.base_target = c + "/B_landmarks" + sfx + ".txt";
+        job.align_points = all ? "all" : "auto";
+        const mimic::Inputs in = mimic::load_inputs(job);
+        error[all] = pose_gap_mm(in.F.positions(), mimic::compose(model_to_camera, in.alignment.transform), {});
+      }
+      MESSAGE(std::filesystem::path(c).filename().string() << (sfx[0] ? " noisy" : " clean") << ": head-pose error "
+                                                           << error[0] << " mm (nose and eye corners), " << error[1]
+                                                           << " mm (all base points, robust)");
+      sum_auto += error[0], sum_all += error[1];
+      worst_auto = std::max(worst_auto, error[0]), worst_all = std::max(worst_all, error[1]);
+    }
+  }
+  const double n = 2.0 * static_cast<double>(cases.size());
+  MESSAGE("mean head-pose error over " << n << " targets: " << sum_auto / n << " mm (nose and eye corners), "
+                                       << sum_all / n << " mm (all base points); worst " << worst_auto << " and "
+                                       << worst_all << " mm");
+  CHECK(sum_auto < sum_all);
+  CHECK(worst_auto < worst_all);
 }
