@@ -1,8 +1,11 @@
 // mimic: transfer an expression seen in a depth image onto a reference face mesh.
 // Exit codes: 0 success, 2 bad usage or input, 1 internal failure, 130 cancelled (Ctrl-C).
+#include <dlfcn.h>
+#include <unistd.h>
 #include <omp.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -29,11 +32,53 @@ void load_plugins(mimic::cli::Globals& g, const std::vector<std::string>& given)
   }
 }
 
+// OpenBLAS starts its threads when it is loaded, before main. CHOLMOD's BLAS calls on a face
+// mesh are small, and those threads spun in sched_yield between them (65k calls, the larger
+// part of the system time of one shared c01 fit) for no gain; one BLAS thread also gives the
+// same answer at any --threads. Asked through dlsym, so another BLAS works too.
+void single_threaded_blas() {
+  if (std::getenv("OPENBLAS_NUM_THREADS")) return;  // the user's choice
+  if (auto* set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+}
+
+// An idle OpenMP thread should sleep, not spin: spinning took a core from the serial code
+// between parallel regions (0.3 s of CPU per shared c01 fit, on 2 cores shared with other work).
+// libgomp reads OMP_WAIT_POLICY once, in its initialiser, before main, so a setenv in main is
+// too late; and libc's initialiser resets the environment to the array the kernel passed, after
+// the executable's preinit functions (which run before every library's), so a setenv there is
+// lost as well. The array itself survives: for the initialisers, an entry none of them reads
+// (the shell's "_", OLDPWD, SHLVL) is lent to OMP_WAIT_POLICY=passive, and main gives it back.
+// With none of those, or with OMP_WAIT_POLICY set by the user, nothing changes.
+char kPassive[] = "OMP_WAIT_POLICY=passive";
+char** lent_array = nullptr;
+char** lent_slot = nullptr;
+char* lent_entry = nullptr;
+
+void lend_environment_slot(int, char**, char** envp) {
+  auto starts = [](const char* s, const char* prefix) { return std::strncmp(s, prefix, std::strlen(prefix)) == 0; };
+  for (char** e = envp; *e; ++e)
+    if (starts(*e, "OMP_WAIT_POLICY=")) return;
+  for (const char* name : {"_=", "OLDPWD=", "SHLVL="})
+    for (char** e = envp; *e; ++e)
+      if (starts(*e, name)) {
+        lent_array = envp, lent_slot = e, lent_entry = *e;
+        *e = kPassive;
+        return;
+      }
+}
+__attribute__((section(".preinit_array"), used)) void (*const preinit)(int, char**, char**) = lend_environment_slot;
+
+void return_environment_slot() {
+  if (!lent_slot) return;
+  if (environ == lent_array) *lent_slot = lent_entry;  // nobody has copied the array since
+  else putenv(lent_entry);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Spin-waiting OpenMP threads slow the serial code between parallel regions on 2 shared cores.
-  setenv("OMP_WAIT_POLICY", "passive", 0);
+  return_environment_slot();
+  single_threaded_blas();
   using namespace mimic;
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};

@@ -43,6 +43,7 @@
 #include <stdexcept>
 
 #include "mimic/registry.hpp"
+#include "shifted_cholesky.hpp"
 
 namespace mimic {
 
@@ -238,6 +239,7 @@ class GraphDeformation final : public Deformation {
     // The 12 x 12 blocks make the factor dense-ish; nested dissection (NESDIS) fills it about
     // 30% less than CHOLMOD's default AMD here, so let the analysis try every ordering once.
     solver_.cholmod().nmethods = 9;
+    const SerialOpenMP serial;
     solver_.analyzePattern(H_);
   }
 
@@ -322,9 +324,15 @@ class GraphDeformation final : public Deformation {
       // factorisation each (PERF_NOTES.md: an old factor preconditions in about 3 iterations).
       Eigen::VectorXd step;
       if (it == 0 || !pcg(grad, step)) {
-        solver_.factorize(H_);
+        {
+          const SerialOpenMP serial;
+          solver_.factorize(H_);
+        }
         if (solver_.info() != Eigen::Success) throw std::runtime_error("graph: the normal equations are singular");
-        step = solver_.solve(-grad);
+        step = [&] {
+          const SerialOpenMP serial;
+          return Eigen::VectorXd(solver_.solve(-grad));
+        }();
       }
       // Gauss–Newton with backtracking: Rot is quartic, so a full step may overshoot.
       const double e0 = energy(x, Y, omega, goal, wrot, wreg);
@@ -365,6 +373,7 @@ class GraphDeformation final : public Deformation {
   // older H_. False (and `step` unusable) if it does not converge within kMaxCg iterations.
   bool pcg(const Eigen::VectorXd& grad, Eigen::VectorXd& step) const {
     const auto H = H_.selfadjointView<Eigen::Lower>();
+    const SerialOpenMP serial;  // for CHOLMOD's solves
     Eigen::VectorXd r = -grad;
     const double stop = 1e-8 * r.squaredNorm();  // a relative residual of 1e-4: GN steps need no more
     step = Eigen::VectorXd::Zero(r.size());

@@ -3,6 +3,8 @@
 // A (the energy's) plus a diagonal that changes with every constraint set. The pattern is
 // analysed once; each factorisation writes A's diagonal plus the new one into the values and
 // refactors those only (CHOLMOD, supernodal).
+#include <omp.h>
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <stdexcept>
@@ -11,6 +13,21 @@
 #include <vector>
 
 namespace mimic {
+
+// CHOLMOD's supernodal factorisation opens an OpenMP parallel region for every supernode (about
+// 5000 on a face mesh of 10k vertices), with or without threads to run it on; each costs a
+// futex call, and waking a team on 2 busy cores costs more. That was a third of a
+// factorisation's time. While this lives, the calling thread's parallel regions run inline.
+class SerialOpenMP {
+ public:
+  SerialOpenMP() : levels_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SerialOpenMP() { omp_set_max_active_levels(levels_); }
+  SerialOpenMP(const SerialOpenMP&) = delete;
+  SerialOpenMP& operator=(const SerialOpenMP&) = delete;
+
+ private:
+  int levels_;
+};
 
 class ShiftedCholesky {
  public:
@@ -31,6 +48,7 @@ class ShiftedCholesky {
       if (diag_idx_[i] < 0) throw std::logic_error("ShiftedCholesky: a diagonal entry is missing from the pattern");
       base_diag_[i] = A_.valuePtr()[diag_idx_[i]];
     }
+    const SerialOpenMP serial;
     solver_.analyzePattern(A_);
     factored_ = false;
   }
@@ -42,6 +60,7 @@ class ShiftedCholesky {
     if (factored_ && shift.size() == last_shift_.size() && shift == last_shift_) return;
     factored_ = false;
     for (int i = 0; i < static_cast<int>(diag_idx_.size()); ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + shift[i];
+    const SerialOpenMP serial;
     solver_.factorize(A_);
     if (solver_.info() != Eigen::Success)
       throw std::runtime_error(who + ": the system is singular (raise 'stay' or add constraints)");
@@ -50,7 +69,10 @@ class ShiftedCholesky {
   }
 
   // (A + diag(shift))^-1 rhs, for the last factorisation; rhs is n by any.
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const { return solver_.solve(rhs); }
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const {
+    const SerialOpenMP serial;
+    return solver_.solve(rhs);
+  }
 
  private:
   SpMat A_;
