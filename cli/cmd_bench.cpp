@@ -56,7 +56,8 @@ std::vector<std::string> find_cases(const std::vector<std::string>& dirs) {
   return cases;
 }
 
-// Runs argv as a child; returns its exit code and fills wall time and peak memory.
+}  // namespace
+
 int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -76,6 +77,8 @@ int run_child(const std::vector<std::string>& args, const std::string& log, doub
   peak_mb = ru.ru_maxrss / 1024.0;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
+
+namespace {
 
 std::string f2(double v) {
   char b[32];
@@ -99,9 +102,20 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::string align = "rigid", align_points = "auto";
     SchedulerOptions schedule;
     double unit_mm = 1000.0;
+    SequenceBench seq;
   };
   auto st = std::make_shared<State>();
-  cmd->add_option("--cases", st->cases, "case folders, or folders of them (the ../shared/data/faces layout)")->required();
+  auto* cases = cmd->add_option("--cases", st->cases, "case folders, or folders of them (the ../shared/data/faces layout)");
+  auto* seqs = cmd->add_option("--sequences", st->seq.dirs,
+                               "depth-video folders, or folders of them (the ../shared/data/sequences layout): "
+                               "runs `mimic sequence` on each instead of still cases");
+  cases->excludes(seqs);
+  cmd->add_option("--bases", st->seq.bases, "with --sequences: which base points (landmarks/<name>/)")->capture_default_str();
+  cmd->add_option("--depth", st->seq.depth, "with --sequences: which depth frames (depth/<name>/)")->capture_default_str();
+  cmd->add_option("--repeat", st->seq.repeat, "with --sequences: play each sequence this many times over (memory test)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--sequence-args", st->seq.variants,
+                  "with --sequences: extra `mimic sequence` options, one run per value (e.g. '--frame-iterations 2')");
   cmd->add_option("-p,--pipeline", st->pipelines, "pipelines corr+filter+...+deform; repeat for several")->capture_default_str();
   cmd->add_option("--targets", st->kinds, "which targets: clean, noisy")->check(CLI::IsMember({"clean", "noisy"}))->capture_default_str();
   cmd->add_option("--transfer", st->transfers,
@@ -115,7 +129,12 @@ Command add_bench(CLI::App& app, Globals& g) {
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit")->capture_default_str();
   add_schedule_options(*cmd, st->schedule);
 
-  return {cmd, [&g, st] {
+  return {cmd, [&g, st, cases, seqs] {
+    if (!seqs->count() && !cases->count()) throw InputError("bench needs --cases or --sequences");
+    if (seqs->count()) {
+      st->seq.out = st->out, st->seq.keep = st->keep, st->seq.unit_mm = st->unit_mm;
+      return bench_sequences(g, st->seq);
+    }
     for (const auto& p : st->pipelines) make_pipeline(g.registry, PipelineSpec::parse(p));  // fail early
     for (const auto& t : st->transfers)
       if (t != "fit") g.registry.transfer.create(StrategySpec::parse(t));

@@ -42,6 +42,18 @@ inline const CLI::Validator kNonNegative(
     },
     "NONNEGATIVE");
 
+// Runs argv as a child with stderr to `log`; returns its exit code, fills its wall time and peak memory.
+int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb);
+
+// `mimic bench --sequences`: each sequence x base-point kind x variant through a child `mimic sequence`.
+struct SequenceBench {
+  std::vector<std::string> dirs, bases{"noisy", "detector"}, variants;
+  std::string depth = "noisy", out, keep;
+  int repeat = 1;
+  double unit_mm = 1000.0;
+};
+int bench_sequences(const Globals& g, const SequenceBench& opt);
+
 // Options shared by every command that runs transfers.
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s);
 void add_depth_options(CLI::App& cmd, DepthOptions& d);

@@ -182,6 +182,7 @@ void GlbAnimationWriter::write(OutputBatch& batch) {
   sampler.output = a_w;
   sampler.interpolation = "LINEAR";
   anim.samplers.push_back(sampler);
+  anim.extras = tinygltf::Value(tinygltf::Value::Object{{"fps", tinygltf::Value(fps_)}});
   tinygltf::AnimationChannel channel;
   channel.sampler = 0;
   channel.target_node = 0;
@@ -222,6 +223,57 @@ void GlbAnimationWriter::write(OutputBatch& batch) {
   for (size_t i = bin_bytes; i < bin_padded; ++i) out.put('\0');
   out.close();
   if (!out) input_error(path_, "cannot write the file (disk full?)");
+}
+
+namespace {
+// Accessor `a`'s floats (count * components), dense; sparse accessors are not expected here.
+std::vector<float> floats(const tinygltf::Model& m, int a, const std::string& path) {
+  if (a < 0 || a >= static_cast<int>(m.accessors.size())) input_error(path, "an accessor index is out of range");
+  const tinygltf::Accessor& acc = m.accessors[a];
+  const int comps = tinygltf::GetNumComponentsInType(acc.type);
+  if (acc.componentType != kFloat || acc.bufferView < 0 || comps < 1) input_error(path, "expected float data in accessor " + std::to_string(a));
+  const tinygltf::BufferView& view = m.bufferViews[acc.bufferView];
+  const auto& data = m.buffers[view.buffer].data;
+  const size_t begin = view.byteOffset + acc.byteOffset, bytes = acc.count * comps * 4;
+  if (begin + bytes > data.size()) input_error(path, "accessor " + std::to_string(a) + " runs past its buffer");
+  std::vector<float> out(acc.count * comps);
+  std::memcpy(out.data(), data.data() + begin, bytes);
+  return out;
+}
+}  // namespace
+
+GlbAnimation read_glb_animation(const std::string& path) {
+  tinygltf::Model m;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  if (!loader.LoadBinaryFromFile(&m, &err, &warn, path)) input_error(path, "not a readable glTF binary: " + err);
+  if (m.meshes.size() != 1 || m.meshes[0].primitives.size() != 1) input_error(path, "expected one mesh with one primitive");
+  const tinygltf::Primitive& prim = m.meshes[0].primitives[0];
+  if (!prim.attributes.count("POSITION") || prim.indices < 0) input_error(path, "the mesh has no positions or indices");
+  GlbAnimation out;
+  const std::vector<float> pos = floats(m, prim.attributes.at("POSITION"), path);
+  const long V = static_cast<long>(pos.size() / 3);
+  out.base.resize(V, 3);
+  for (long i = 0; i < 3 * V; ++i) out.base.data()[i] = pos[i];
+  const tinygltf::Accessor& ia = m.accessors[prim.indices];
+  const tinygltf::BufferView& iv = m.bufferViews[ia.bufferView];
+  if (ia.componentType != kUint || ia.count % 3 != 0) input_error(path, "expected 32-bit triangle indices");
+  out.faces.resize(static_cast<long>(ia.count / 3), 3);
+  std::memcpy(out.faces.data(), m.buffers[iv.buffer].data.data() + iv.byteOffset + ia.byteOffset, 4 * ia.count);
+  for (const auto& target : prim.targets) {
+    const std::vector<float> d = floats(m, target.at("POSITION"), path);
+    if (static_cast<long>(d.size()) != 3 * V) input_error(path, "a morph target has the wrong vertex count");
+    Points P = out.base;
+    for (long i = 0; i < 3 * V; ++i) P.data()[i] += d[i];
+    out.frames.push_back(std::move(P));
+  }
+  if (m.animations.size() == 1 && !m.animations[0].samplers.empty()) {
+    const std::vector<float> t = floats(m, m.animations[0].samplers[0].input, path);
+    // mimic's own files say the rate exactly; others have it as the keyframes' spacing.
+    if (m.animations[0].extras.Has("fps")) out.fps = m.animations[0].extras.Get("fps").GetNumberAsDouble();
+    else if (t.size() >= 2 && t[1] > t[0]) out.fps = 1.0 / (static_cast<double>(t[1]) - t[0]);
+  }
+  return out;
 }
 
 }  // namespace mimic

@@ -239,6 +239,16 @@ Target read_target(const std::string& path) {
   return T;
 }
 
+Points read_points(const std::string& path) {
+  if (extension(path) != ".ply") return read_target(path).points;
+  require_file(path);
+  Target T;
+  if (!read_ply_cloud(path, T)) return read_mesh(path).positions();
+  for (int j = 0; j < T.size(); ++j)
+    if (!T.points.row(j).allFinite()) input_error(path, "point " + std::to_string(j) + " has a non-finite coordinate");
+  return T.points;
+}
+
 namespace {
 
 std::vector<std::vector<std::string>> read_rows(const std::string& path) {

@@ -112,6 +112,10 @@ struct SequenceTracker::State {
   Inputs neutral;  // F, the neutral view T0 and its base points, in F's frame
   Points R0, R1;   // the neutral fit; the last frame's fit
   Mesh rest;       // F at R0: the rest shape every frame's fit deforms
+  // R0 as a surface to align frames onto: B's neutral face, smooth. The neutral view itself has
+  // the camera's noise in its normals (on the shared noisy depth, grid normals are mostly
+  // noise), and point-to-plane ICP onto noisy planes lands 0.5-1 mm off; onto R0 it does not.
+  Target surface;
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
   PointIndex head;  // F's vertices: which target points are on or near the head
@@ -165,6 +169,9 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
+  s.surface.points = s.neutral.T.points;
+  s.surface.on_border = s.neutral.T.on_border;
+  s.surface.estimate_normals(getenv("MIMIC_K") ? atoi(getenv("MIMIC_K")) : 40, s.neutral.alignment.transform.translation);
   s.transfer->precompute(F);
   const Points P = F.positions();
   s.head = PointIndex(P);
@@ -225,22 +232,26 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     for (size_t k = 0; k < ids.size(); ++k) src.row(k) = b.target.row(ids[k]), dst.row(k) = s.neutral.base.target.row(ids[k]);
     return align_base_points(src, dst, "rigid", 3.0, robust).transform;
   };
-  // ICP of the points on or near the head, subsampled to a few thousand, onto the neutral view.
+  // ICP onto the neutral view of a few thousand points spread over the frame, those on or near
+  // the head (a static background would hold the head where the camera is). Six parameters
+  // need no more, and each round costs a nearest-point query per point.
   auto refine = [&](const Similarity& start, int rounds) {
-    std::vector<int> near;
-    for (int j = 0; j < T.size(); ++j)
-      if (s.head.nearest(start.apply(T.points.row(j).transpose()), s.reach) >= 0) near.push_back(j);
-    const size_t every = std::max<size_t>(1, near.size() / 6000);
-    Points X(near.size() / every, 3);
-    for (long k = 0; k < X.rows(); ++k) X.row(k) = start.apply(T.points.row(near[k * every]).transpose()).transpose();
-    return compose(start, icp_point_to_plane(X, s.neutral.T, rounds));
+    const int every = std::max(1, T.size() / (getenv("MIMIC_ICP_N") ? atoi(getenv("MIMIC_ICP_N")) : 4000));
+    std::vector<Vec3> near;
+    for (int j = 0; j < T.size(); j += every) {
+      const Vec3 x = start.apply(T.points.row(j).transpose());
+      if (s.head.nearest(x, s.reach) >= 0) near.push_back(x);
+    }
+    Points X(near.size(), 3);
+    for (size_t k = 0; k < near.size(); ++k) X.row(k) = near[k].transpose();
+    return compose(start, icp_point_to_plane(X, getenv("MIMIC_ICP_CLOUD") ? s.neutral.T : s.surface, rounds));
   };
   const bool have_base = ids.size() >= 3;
   Similarity pose;
   if (!s.tracking) {
     pose = refine(have_base ? from_base_points() : s.pose, std::max(opt_.icp, opt_.job.neutral_icp));
   } else {
-    pose = refine(s.pose, opt_.icp);
+    pose = refine(!getenv("MIMIC_POSE_PREV") && have_base ? from_base_points() : s.pose, opt_.icp);
     // A one-frame shock (a bad fit of the pose, a jump) shows as base points far from where
     // the pose puts them, beyond what the base points' own least-squares fit leaves.
     if (have_base) {

@@ -5,7 +5,8 @@
 // L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
 // Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
 // With unmatched=hold every vertex carries the pair weight w, a vertex without a pair toward
-// where it is now: the system's diagonal then changes only with the set of base points, so one
+// where it is now (with `rest`, toward its place in F, which does not drift over a video's
+// frames the way "where it is now" does): the system's diagonal then changes only with the set of base points, so one
 // factorisation serves every iteration (and every frame of a video), and a solve is three
 // back-substitutions. The base points' warm start (no pairs) keeps its own factorisation, with
 // only `stay` on the unpaired vertices: it carries the largest motion, which a held mesh would
@@ -67,13 +68,15 @@ class Laplacian final : public Deformation {
         wb_(p.get_double("base_weight")),
         stay_(p.get_double("stay")),
         cotan_(p.get_string("weights") == "cotan"),
-        hold_(p.get_string("unmatched") == "hold") {
+        hold_(p.get_string("unmatched") != "free"),
+        to_rest_(p.get_string("unmatched") == "rest") {
     if (w_ < 0 || wb_ < 0 || stay_ < 0) throw InputError("laplacian: weights must not be negative");
   }
 
   void precompute(const Mesh& F) override {
     const SpMat L = normalised_laplacian(F, cotan_);
     const Points PF = F.positions();
+    rest_ = PF;
     Ltdelta_ = L.transpose() * (L * Eigen::MatrixXd(PF));
     SpMat I(F.n_vertices(), F.n_vertices());
     I.setIdentity();
@@ -88,8 +91,10 @@ class Laplacian final : public Deformation {
                const IterationContext&) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
-    const bool warm = hold_ && pairs.empty();
-    const SoftTerms soft = soft_terms(P, hold_ && !warm ? held(P, pairs) : pairs, w_, base, wb_, stay_);
+    // The warm start of `hold` keeps only `stay` on the unpaired vertices; `rest` anchors them
+    // as in every iteration (so both share one factorisation).
+    const bool warm = hold_ && !to_rest_ && pairs.empty();
+    const SoftTerms soft = soft_terms(P, hold_ && !warm ? held(to_rest_ ? rest_ : P, pairs) : pairs, w_, base, wb_, stay_);
     ShiftedCholesky& system = warm ? warm_ : system_;
     system.factorize(soft.diag, "laplacian");
     return system.solve(Ltdelta_ + soft.rhs);
@@ -97,13 +102,14 @@ class Laplacian final : public Deformation {
 
  private:
   double w_, wb_, stay_;
-  bool cotan_, hold_;
+  bool cotan_, hold_, to_rest_;
+  Points rest_;  // F's positions
   Eigen::MatrixXd Ltdelta_;
   ShiftedCholesky system_;  // LᵀL + the soft terms' diagonal
   ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold
 
   // `pairs` (at most one per vertex, as the scheduler gives them) plus, for every vertex
-  // without one, a constraint of the same weight toward its current position.
+  // without one, a constraint of the same weight toward its row of `P`.
   static std::vector<Constraint> held(const Points& P, const std::vector<Constraint>& pairs) {
     std::vector<Constraint> out = pairs;
     std::vector<char> has(P.rows(), 0);
@@ -131,8 +137,9 @@ StrategyInfo<Deformation> laplacian_info() {
            {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}},
            {"unmatched", ParamType::Choice, "free",
             "free: vertices without a pair feel only 'stay'; hold: they are held where they are with "
-            "weight w, which fixes the system (factored once per run, not per iteration)",
-            {"free", "hold"}}},
+            "weight w, which fixes the system (factored once per run, not per iteration); rest: the same "
+            "toward their place in F (no drift when every frame of a video starts from the last)",
+            {"free", "hold", "rest"}}},
           [](const Params& p) { return std::make_unique<Laplacian>(p); }};
 }
 

@@ -41,4 +41,15 @@ class GlbAnimationWriter {
   std::vector<std::array<float, 6>> bounds_;  // per frame: min and max of its offsets
 };
 
+// What GlbAnimationWriter wrote, read back through tinygltf: F's positions and triangles, each
+// frame's positions (base + its morph target) and the frame rate. InputError names the file
+// when it is not such an animation.
+struct GlbAnimation {
+  Points base;
+  Triangles faces;
+  std::vector<Points> frames;
+  double fps = 0;
+};
+GlbAnimation read_glb_animation(const std::string& path);
+
 }  // namespace mimic

@@ -17,6 +17,8 @@ Mesh read_mesh(const std::string& path);
 // or a mesh (.obj .off .stl .om, or a PLY with faces). Normals are estimated where absent,
 // oriented toward the origin (the sensor, for clouds in camera coordinates).
 Target read_target(const std::string& path);
+// Only the points of such a file (#n by 3), without normals or index: ground truths, say.
+Points read_points(const std::string& path);
 
 // Reference base points: lines "i name vertex x y z", or "x y z", or one vertex id. A position
 // that is not on a vertex of F (within 1e-6 of its bounding-box diagonal) is a fixed anchor.

@@ -35,7 +35,7 @@ struct OneEuro {
 // the unpaired vertices held (laplacian unmatched=hold) so that one factorisation serves every
 // iteration of every frame.
 inline constexpr const char* kSequencePipeline =
-    "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=hold";
+    "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
 struct SequenceOptions {
   // F, its base points, the camera, depth options, the pipeline and schedule of the neutral
