@@ -1,4 +1,5 @@
 // `mimic transfer`: one run, files in, files out.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -20,6 +21,9 @@ class Progress final : public Observer {
   Progress(const Globals& g, const Inputs& in, int K, bool svg, const std::vector<std::string>& filters)
       : g_(g), in_(in), K_(K), svg_(svg), filters_(filters) {}
 
+  // The snapshots show the RMS of every iteration; the progress lines show it where it is known.
+  bool wants_rms() const override { return svg_; }
+
   bool on_iteration(const IterationReport& r, const Mesh& R, const Target& T, const std::vector<Pair>& pairs,
                     const std::vector<int>& status) override {
     if (!g_.quiet) {
@@ -29,8 +33,14 @@ class Progress final : public Observer {
       std::string line = head;
       for (size_t f = 0; f < r.rejected.size(); ++f) line += "  " + filters_[f] + " -" + std::to_string(r.rejected[f]);
       char tail[160];
-      std::snprintf(tail, sizeof tail, "  held %d  rms %.4g  (search %.0f, filter %.0f, deform %.0f, guard %.0f ms)",
-                    r.held_back, r.rms, r.ms_search, r.ms_filter, r.ms_deform, r.ms_guard);
+      std::snprintf(tail, sizeof tail, "  held %d", r.held_back);
+      line += tail;
+      if (std::isfinite(r.rms)) {
+        std::snprintf(tail, sizeof tail, "  rms %.4g", r.rms);
+        line += tail;
+      }
+      std::snprintf(tail, sizeof tail, "  (search %.0f, filter %.0f, deform %.0f, guard %.0f ms)", r.ms_search,
+                    r.ms_filter, r.ms_deform, r.ms_guard);
       line += tail;
       line += r.unmatched.size() <= 40 || g_.verbose
                   ? "\n    no correspondence: " + format_ranges(r.unmatched)
@@ -70,6 +80,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
   cmd.add_flag("!--no-warm-start", s.warm_start, "do not deform with the base points alone before the first search");
   cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and this many rings around it")
       ->check(kNonNegative)->capture_default_str();
+  cmd.add_flag("--rms-every-iteration", s.rms_every_iteration,
+               "measure the RMS distance to the target after every iteration, not only the last (reporting only)");
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {

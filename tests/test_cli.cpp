@@ -41,13 +41,22 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(exists(stem + ".ply"));
   CHECK(exists(stem + ".correspondence.csv"));
   CHECK(exists(stem + ".displacement.csv"));
-  const auto report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
-  REQUIRE(report["iterations"].size() == 6);
+  auto report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
+  // The base points' warm start is iteration 0 of the report, with its times and held-back count.
+  REQUIRE(report["iterations"].size() == 7);
+  CHECK(report["iterations"][0]["k"] == 0);
+  CHECK(report["iterations"][0]["ms"]["deform"].get<double>() > 0);
+  CHECK(report["iterations"][0].contains("held_back"));
   const auto& last = report["iterations"].back();
   CHECK(last["pairs_kept"].get<int>() > 50);
   CHECK(last.contains("unmatched"));
   CHECK(last["ms"].contains("deform"));
-  CHECK(report["totals"]["final_rms"].get<double>() < report["iterations"][0]["rms"].get<double>());
+  // The RMS is measured at the last iteration only, unless asked for at every one.
+  CHECK(report["iterations"][1]["rms"].is_null());
+  CHECK(report["totals"]["final_rms"].get<double>() > 0);
+  REQUIRE(run_mimic(c.args("--filter none --rms-every-iteration")).code == 0);
+  report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
+  CHECK(report["totals"]["final_rms"].get<double>() < report["iterations"][1]["rms"].get<double>());
   const std::string disp = mimic::test::read_file(stem + ".displacement.csv");
   CHECK(std::count(disp.begin(), disp.end(), '\n') == 101);  // header + one row per vertex
 }

@@ -282,7 +282,11 @@ nlohmann::json iterations_json(const TransferResult& result, const std::vector<s
                                nlohmann::json& totals) {
   nlohmann::json iters = nlohmann::json::array();
   double search = 0, filter = 0, deform = 0, guard = 0, measure = 0;
-  for (const auto& r : result.iterations) {
+  std::vector<const IterationReport*> all;  // the warm start as iteration 0, when it ran
+  if (result.warm_start.step > 0) all.push_back(&result.warm_start);
+  for (const auto& r : result.iterations) all.push_back(&r);
+  for (const IterationReport* it : all) {
+    const IterationReport& r = *it;
     nlohmann::json rej = nlohmann::json::object();
     for (size_t f = 0; f < r.rejected.size(); ++f) rej[fnames[f]] = r.rejected[f];
     iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},

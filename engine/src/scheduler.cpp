@@ -236,12 +236,22 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     const Points P = R.positions();
     const PointIndex mesh_index(P);
     ctx.mesh_index = &mesh_index;
+    IterationReport rep;  // k = 0
+    rep.step = 1.0;
+    rep.radius = D;
+    auto t0 = Clock::now();
     Points next = p_.deformation->solve(R, {}, base_constraints(patches, base, P, 1.0), ctx);
     check_shape(next, R, 0);
-    IterationReport rep;
-    if (options_.guard) next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
+    rep.ms_deform = ms_since(t0);
+    if (options_.guard) {
+      t0 = Clock::now();
+      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
+      rep.ms_guard = ms_since(t0);
+    }
     R.set_positions(next);
+    result.warm_start = rep;
   }
+  const bool rms_every = options_.rms_every_iteration || (observer && observer->wants_rms());
   const int nf = static_cast<int>(p_.filters.size());
   for (int k = 1; k <= K; ++k) {
     IterationContext ctx;
@@ -322,8 +332,12 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     for (const Pair& pr : pairs) has_pair[pr.target] = 1;
     for (int j = 0; j < T.size(); ++j)
       if (!has_pair[j]) rep.unmatched.push_back(j);
-    rep.rms = SurfaceDistance(R, next).rms(T.points);
-    rep.ms_measure = ms_since(t0);
+    rep.ms_filter += ms_since(t0);  // listing the unmatched points is the filters' bookkeeping
+    if (rms_every || k == K) {
+      t0 = Clock::now();
+      rep.rms = SurfaceDistance(R, next).rms(T.points);
+      rep.ms_measure = ms_since(t0);
+    }
 
     result.iterations.push_back(rep);
     result.pairs = std::move(pairs);

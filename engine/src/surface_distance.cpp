@@ -49,13 +49,12 @@ double SurfaceDistance::distance(const Vec3& q) const {
 
 double SurfaceDistance::rms(const Points& q) const {
   if (q.rows() == 0) return 0.0;
-  double sum = 0.0;
-#pragma omp parallel for reduction(+ : sum) schedule(static)
-  for (int j = 0; j < static_cast<int>(q.rows()); ++j) {
-    const double d = distance(q.row(j).transpose());
-    sum += d * d;
-  }
-  return std::sqrt(sum / static_cast<double>(q.rows()));
+  // Summed in one order whatever the thread count: a reduction's partial sums would round
+  // differently with 1 and 2 threads, and the report would differ in its last digits.
+  Eigen::VectorXd d2(q.rows());
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < static_cast<int>(q.rows()); ++j) d2[j] = std::pow(distance(q.row(j).transpose()), 2);
+  return std::sqrt(d2.sum() / static_cast<double>(q.rows()));
 }
 
 }  // namespace mimic

@@ -1,5 +1,6 @@
 #pragma once
 // The iteration scheduler: K rounds of correspondence -> filters -> deformation.
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,20 +36,27 @@ struct SchedulerOptions {
   // offset: a lone pulled vertex raises a spike (and flips its fan), a patch moves smoothly.
   // 3 rings is about 1 cm on a face mesh of 10k vertices.
   int base_rings = 3;
+  // The RMS distance from the target points to R after every iteration, not only the last.
+  // It is reporting only (nothing reads it to decide), and it costs about as much as an
+  // iteration's search, so by default only the last iteration is measured (the report's
+  // final_rms). An observer that shows it asks for it with Observer::wants_rms.
+  bool rms_every_iteration = false;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
 enum : int { kKept = -1, kNoCandidate = -2 };
 
 struct IterationReport {
-  int k = 0;
+  int k = 0;  // 0: the base points' warm start (no search, no pairs), when it runs
   double radius = 0.0;
   double step = 0.0;
   int pairs_found = 0;
   int pairs_kept = 0;
   std::vector<int> rejected;   // per filter, in pipeline order
   std::vector<int> unmatched;  // target points with no candidate at all, ascending
-  double rms = 0.0;            // RMS distance from the target points to R after this iteration
+  // RMS distance from the target points to R after this iteration; NaN where not measured
+  // (see SchedulerOptions::rms_every_iteration).
+  double rms = std::numeric_limits<double>::quiet_NaN();
   int held_back = 0;           // vertices the guard kept from going all the way
   int guard_rounds = 0;        // halvings the guard needed
   double ms_search = 0.0, ms_filter = 0.0, ms_deform = 0.0, ms_guard = 0.0, ms_measure = 0.0;  // measure: the rms
@@ -56,7 +64,10 @@ struct IterationReport {
 
 struct TransferResult {
   Points positions;  // R, #V by 3
-  std::vector<IterationReport> iterations;
+  std::vector<IterationReport> iterations;  // 1..K
+  // The base points' warm start, k = 0: its deformation and guard times and the vertices the
+  // guard held back (no search, no pairs, no RMS). warm_start.step is 0 when it did not run.
+  IterationReport warm_start{};
   // The last iteration's pairs, and for each its fate: kKept or the index of the filter that
   // rejected it. Target points without any pair are in iterations.back().unmatched.
   std::vector<Pair> pairs;
@@ -64,10 +75,12 @@ struct TransferResult {
   bool cancelled = false;
 };
 
-// Sees every iteration as it ends; return false to stop the run after it.
+// Sees every iteration 1..K as it ends; return false to stop the run after it.
 class Observer {
  public:
   virtual ~Observer() = default;
+  // Whether on_iteration needs report.rms at every iteration (it is always there at the last).
+  virtual bool wants_rms() const { return false; }
   virtual bool on_iteration(const IterationReport& report, const Mesh& R, const Target& T,
                             const std::vector<Pair>& pairs, const std::vector<int>& status) = 0;
 };
