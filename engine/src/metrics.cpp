@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -558,6 +559,65 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangl
     for (int b = (k - nw) * kBlock; b < end; ++b)
       tree.overlapping(boxes[outside[b]], [&](int i) { test(inside[i], outside[b]); });
   });
+}
+
+struct SweptTriangleTree::Impl {
+  Triangles faces;
+  BoxTree tree;
+  Impl(const Triangles& f, std::vector<Box> boxes) : faces(f), tree(boxes) {}
+};
+
+namespace {
+std::vector<Box> swept_boxes(const Triangles& faces, const Points& from, const Points& to) {
+  std::vector<Box> boxes = triangle_boxes(faces, from);
+  for (int f = 0; f < static_cast<int>(faces.rows()); ++f)
+    for (int k = 0; k < 3; ++k) boxes[f].grow(to.row(faces(f, k)).transpose());
+  return boxes;
+}
+}  // namespace
+
+SweptTriangleTree::SweptTriangleTree(const Triangles& faces, const Points& from, const Points& to) {
+  check_same_rows(from, to);
+  check_faces(faces, from);
+  impl_ = std::make_unique<Impl>(faces, swept_boxes(faces, from, to));
+}
+SweptTriangleTree::~SweptTriangleTree() = default;
+
+std::vector<std::pair<int, int>> SweptTriangleTree::pairs_involving(const Points& positions,
+                                                                    const std::vector<int>& subset) const {
+  const Triangles& faces = impl_->faces;
+  check_faces(faces, positions);
+  const int n = static_cast<int>(faces.rows());
+  std::vector<char> in_subset(n, 0);
+  for (int f : subset) {
+    if (f < 0 || f >= n)
+      throw std::invalid_argument("triangle id " + std::to_string(f) + " out of range (" + std::to_string(n) +
+                                  " triangles)");
+    in_subset[f] = 1;
+  }
+  std::vector<int> inside;
+  for (int f = 0; f < n; ++f)
+    if (in_subset[f]) inside.push_back(f);
+  // Each triangle of the subset, at `positions`, against every swept box: a triangle's box at
+  // `positions` lies in its swept box, so no overlapping pair is missed, and the exact test
+  // decides as in self_intersecting_pairs. A pair within the subset is tested once.
+  constexpr int kBlock = 64;
+  const int blocks = (static_cast<int>(inside.size()) + kBlock - 1) / kBlock;
+  auto pairs = pairs_in_parallel(blocks, inside.size() >= 1000, [&](int k, auto& out) {
+    const int end = std::min((k + 1) * kBlock, static_cast<int>(inside.size()));
+    for (int i = k * kBlock; i < end; ++i) {
+      const int f = inside[i];
+      Box b;
+      for (int c = 0; c < 3; ++c) b.grow(positions.row(faces(f, c)).transpose());
+      impl_->tree.overlapping(b, [&](int g) {
+        if (g == f || (in_subset[g] && g < f)) return;
+        Box bg;  // g's box where it is now, which the swept one may well exceed
+        for (int c = 0; c < 3; ++c) bg.grow(positions.row(faces(g, c)).transpose());
+        if (b.overlaps(bg) && crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+      });
+    }
+  });
+  return pairs;
 }
 
 // ---- inputs ------------------------------------------------------------------------------

@@ -19,13 +19,13 @@ double ms_since(Clock::time_point t0) {
 // Brings `crossing`, the intersecting pairs of the shape last tested that are not in `allowed`
 // (sorted), up to date for X, where only the triangles in `changed` (marked in `changed_mark`)
 // have a corner that moved: a pair's status can change only if one of its triangles moved.
-void update_crossings(std::vector<std::pair<int, int>>& crossing, const Triangles& faces, const Points& X,
-                      const std::vector<int>& changed, const std::vector<char>& changed_mark,
-                      const std::vector<std::pair<int, int>>& allowed) {
+// `found` are X's intersecting pairs involving `changed`.
+void update_crossings(std::vector<std::pair<int, int>>& crossing, const std::vector<char>& changed_mark,
+                      const std::vector<std::pair<int, int>>& found, const std::vector<std::pair<int, int>>& allowed) {
   crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
                                 [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
                  crossing.end());
-  for (const auto& pr : self_intersecting_pairs_involving(faces, X, changed))
+  for (const auto& pr : found)
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
 }
 
@@ -52,6 +52,7 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   // A few halvings, then the vertices still involved stop where they were; that ends in a clean
   // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
   constexpr int kHalvings = 3, kMaxRounds = 40;
+  std::unique_ptr<SweptTriangleTree> swept;
   for (int round = 0;; ++round) {
     const Points Y = prev + alpha.asDiagonal() * (next - prev);
     // Compared exactly: a triangle left out keeps its status because its corners are the same.
@@ -62,7 +63,11 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
       if (moved[faces(f, 0)] || moved[faces(f, 1)] || moved[faces(f, 2)]) changed.push_back(f), changed_mark[f] = 1;
     X = Y;
 
-    update_crossings(crossing, faces, X, changed, changed_mark, allowed);
+    // Round 0 searches the whole mesh; later rounds move vertices back along their way from
+    // prev to next, so one tree over the triangles' swept boxes serves them all.
+    if (round == 1) swept = std::make_unique<SweptTriangleTree>(faces, prev, next);
+    update_crossings(crossing, changed_mark,
+                     round == 0 ? self_intersecting_pairs(faces, X) : swept->pairs_involving(X, changed), allowed);
     if (check_flips) {
       Triangles sub(changed.size(), 3);
       for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
@@ -170,7 +175,7 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
       for (int f : vface[v])
         if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);
     }
-    update_crossings(crossing, faces, X, changed, changed_mark, allowed);
+    update_crossings(crossing, changed_mark, self_intersecting_pairs_involving(faces, X, changed), allowed);
   }
   if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
   if (crossing_left) *crossing_left = static_cast<int>(crossing.size());
@@ -333,7 +338,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     for (int j = 0; j < T.size(); ++j)
       if (!has_pair[j]) rep.unmatched.push_back(j);
     rep.ms_filter += ms_since(t0);  // listing the unmatched points is the filters' bookkeeping
-    if (rms_every || k == K) {
+    if (rms_every || (k == K && options_.rms_last)) {
       t0 = Clock::now();
       rep.rms = SurfaceDistance(R, next).rms(T.points);
       rep.ms_measure = ms_since(t0);

@@ -7,6 +7,7 @@
 // (surface_distance.hpp); it is not repeated here. Position sets of different sizes and vertex
 // ids out of range are the caller's bug (std::invalid_argument); files of different topology are
 // the user's (check_same_topology).
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -85,6 +86,23 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangl
 inline int count_self_intersections(const Triangles& faces, const Points& positions) {
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());
 }
+
+// A broad phase built once for every shape between two: each triangle's box covers it with each
+// of its vertices anywhere on the segment from its row of `from` to its row of `to` (#V by 3
+// each). The guard moves vertices back along those segments round after round, so one tree
+// serves all its rounds, and a round costs what its moved triangles touch, not the whole mesh.
+class SweptTriangleTree {
+ public:
+  SweptTriangleTree(const Triangles& faces, const Points& from, const Points& to);
+  ~SweptTriangleTree();
+  // self_intersecting_pairs_involving(faces, positions, subset), for `positions` with every
+  // vertex on its segment (elsewhere pairs may be missed).
+  std::vector<std::pair<int, int>> pairs_involving(const Points& positions, const std::vector<int>& subset) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // ---- inputs ------------------------------------------------------------------------------
 
