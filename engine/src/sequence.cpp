@@ -124,6 +124,13 @@ struct SequenceTracker::State {
   bool tracking = false;
   int next = 0;                   // the frame track() expects
   std::vector<OneEuro> filter;    // per base point, in F's frame
+  // The head pose is filtered through where it puts a few head-fixed points in the camera:
+  // F's centre and one point out along each axis, each point filtered on its own, the pose
+  // fitted back to them. (A head moves smoothly; fresh depth noise makes each frame's ICP
+  // pose shake by about half a millimetre, which would shake the whole face.)
+  Points anchors;
+  std::vector<OneEuro> pose_filter;
+  std::vector<OneEuro> out_filter;  // per vertex of the result, on its offset from F
   std::vector<double> unseen;     // seconds since each base point was last seen
   BasePoints ref_side;            // F's base points, with no target side
   double ms_neutral = 0;
@@ -160,6 +167,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   sched.guard = false;  // the fits measure B; the guard watches the transferred result instead
   Scheduler neutral_fit(make_pipeline(registry, opt_.job.pipeline), sched);
   sched.iterations = opt_.iterations;
+  sched.rms_last = false;  // reporting only, and sequence.json does not report it
   s_->frame_fit = std::make_unique<Scheduler>(make_pipeline(registry, opt_.job.pipeline), sched);
   s_->transfer = registry.transfer.create(opt_.job.transfer);
 
@@ -183,6 +191,17 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.filter.resize(s.ref_side.size());
   for (OneEuro& f : s.filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
   s.unseen.assign(s.ref_side.size(), 0.0);
+  const Vec3 lo = P.colwise().minCoeff().transpose(), hi = P.colwise().maxCoeff().transpose();
+  s.anchors.resize(4, 3);
+  for (int k = 0; k < 4; ++k) {
+    Vec3 a = 0.5 * (lo + hi);
+    if (k > 0) a[k - 1] += 0.5 * (hi - lo)[k - 1];
+    s.anchors.row(k) = a.transpose();
+  }
+  s.out_filter.resize(F.n_vertices());
+  for (OneEuro& f : s.out_filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
+  s.pose_filter.resize(4);
+  for (OneEuro& f : s.pose_filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
   s.ms_neutral = ms_since(t0);
 }
 
@@ -264,6 +283,13 @@ Points SequenceTracker::track(int i, FrameReport& r) {
       }
     }
   }
+  {
+    const Similarity to_camera = pose.inverse();
+    Points seen(4, 3);
+    for (int k = 0; k < 4; ++k)
+      seen.row(k) = s.pose_filter[k](to_camera.apply(s.anchors.row(k).transpose()), dt).transpose();
+    pose = umeyama(seen, s.anchors, false);
+  }
   s.pose = pose;
   s.tracking = true;
   T.transform(pose.scale, pose.rotation, pose.translation);
@@ -299,6 +325,14 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   t0 = Clock::now();
   Points out = s.transfer->apply(F, s.R0, s.R1);
   if (!out.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
+  // Over time, each vertex's offset from F (what the performance moves) is filtered as the base
+  // points are: depth noise is fresh in every frame, and the fit would pass it on as jitter.
+  // Before the guard, so that what the guard lets through is what is written.
+  {
+    const Points P0 = F.positions();
+    for (int v = 0; v < F.n_vertices(); ++v)
+      out.row(v) = P0.row(v) + s.out_filter[v](Vec3((out.row(v) - P0.row(v)).transpose()), dt).transpose();
+  }
   if (opt_.job.schedule.guard) {
     int left = 0;
     out = untangle(F, out, 100, &r.untangled, &left);

@@ -41,6 +41,8 @@ struct SchedulerOptions {
   // iteration's search, so by default only the last iteration is measured (the report's
   // final_rms). An observer that shows it asks for it with Observer::wants_rms.
   bool rms_every_iteration = false;
+  // Measure the last iteration's RMS (final_rms). Off where nothing reports it: a video's frames.
+  bool rms_last = true;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.

@@ -50,9 +50,10 @@ struct SequenceOptions {
   // from the previous frame's head pose.
   int iterations = 3;
   int icp = 8;
-  // The base points are filtered over time in F's frame (OneEuro: min_cutoff Hz, beta Hz per
-  // mean edge of F per second); a missing one holds its filtered place.
-  double min_cutoff = 1.5, beta = 0.3;
+  // Temporal filters (OneEuro: min_cutoff Hz, beta Hz per mean edge of F per second of speed)
+  // on the head pose, on the base points in F's frame (a missing one holds its filtered place)
+  // and on each vertex's offset from F in the result.
+  double min_cutoff = 1.0, beta = 1.0;
 };
 
 struct FrameReport {
