@@ -30,15 +30,29 @@ class Ratio final : public Correspondence {
     }
     const double bound = max_error_ * ctx.relax;  // the relaxed pass loosens the bound on E'
     const double eps = 1e-12 * ctx.radius;
+    // Each point's triple depends on T and its base points alone, which stay the same from
+    // iteration to iteration: sorting the base points for every point, every iteration, was a
+    // third of the search. Compared exactly, so a changed T is never mistaken for the old one.
+    if (!(T.points.rows() == tri_points_.rows() && T.points == tri_points_ && rt == tri_rt_)) {
+      tri_.assign(T.size(), {-1, -1, -1});
+#pragma omp parallel
+      {
+        std::vector<int> order(ids.size());
+#pragma omp for schedule(static)
+        for (int j = 0; j < T.size(); ++j) tri_[j] = nearest_triangle(T.points.row(j).transpose(), rt, order);
+      }
+      tri_points_ = T.points;
+      tri_rt_ = rt;
+    }
     std::vector<Pair> found(T.size());
 #pragma omp parallel
     {
-      std::vector<int> order(ids.size()), cand;
+      std::vector<int> cand;
       std::vector<double> dist;
 #pragma omp for schedule(dynamic, 256)
       for (int j = 0; j < T.size(); ++j) {
         const Vec3 q = T.points.row(j).transpose();
-        const auto tri = nearest_triangle(q, rt, order);
+        const auto& tri = tri_[j];
         if (tri[2] < 0) continue;
         std::array<double, 3> d;
         for (int c = 0; c < 3; ++c) d[c] = (q - rt[tri[c]]).norm() + eps;
@@ -80,6 +94,10 @@ class Ratio final : public Correspondence {
   }
 
   double max_error_, min_sine_;
+  // The base-point triple of every target point, for the T and base points they were found for.
+  std::vector<std::array<int, 3>> tri_;
+  Points tri_points_;
+  std::vector<Vec3> tri_rt_;
 };
 
 }  // namespace
