@@ -187,3 +187,38 @@ TEST_CASE("cli: with --icp the report's base-point residual is the one of the tr
   CHECK(icp["rms_after"].get<double>() == doctest::Approx(std::sqrt(sq / n)).epsilon(1e-9));
   CHECK(icp["rms_after"].get<double>() == doctest::Approx(0.58).epsilon(0.01));
 }
+
+namespace {
+// The report without its times ("ms" objects), which are the one thing a rerun may change.
+nlohmann::json without_times(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("ms");
+    for (auto& [key, value] : j.items()) value = without_times(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_times(value);
+  }
+  return j;
+}
+}  // namespace
+
+TEST_CASE("cli: the same answer at any thread count and on every run, byte for byte (two fits on shared c01)") {
+  const std::string faces = mimic::test::shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + "/c01_jaw_open_A-id0_B-id1/", dir = mimic::test::temp_dir();
+  // Two fits cover both searches' threads, the neutral alignment's ICP, the transfer and its guard.
+  const std::string args = "transfer -r " + c + "A_neutral.obj -t " + c + "B_expr_depth.png --camera " + c +
+                           "camera.json --base-ref " + c + "A_landmarks.txt --base-target " + c +
+                           "B_landmarks.txt --target-neutral " + c + "B_neutral_depth.png --base-target-neutral " + c +
+                           "B_landmarks_neutral.txt -o ";
+  const std::vector<std::string> runs = {"--threads 1", "--threads 2", "--threads 2"};
+  for (size_t i = 0; i < runs.size(); ++i) REQUIRE(run_mimic("-q " + runs[i] + " " + args + dir + "/" + std::to_string(i) + "/R.obj").code == 0);
+  for (size_t i = 1; i < runs.size(); ++i) {
+    CAPTURE(runs[i]);
+    for (const char* f : {"R.obj", "R.correspondence.csv", "R.displacement.csv", "R.fit_neutral.obj", "R.fit_expression.obj"}) {
+      CAPTURE(f);
+      CHECK(read_file(dir + "/0/" + f) == read_file(dir + "/" + std::to_string(i) + "/" + f));
+    }
+    CHECK(without_times(nlohmann::json::parse(read_file(dir + "/0/R.report.json"))) ==
+          without_times(nlohmann::json::parse(read_file(dir + "/" + std::to_string(i) + "/R.report.json"))));
+  }
+}
