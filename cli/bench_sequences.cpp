@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <tuple>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -64,6 +66,45 @@ double jitter(int frames, int V, At at) {
   return frames < 3 ? 0.0 : sum / (static_cast<double>(frames - 2) * V);
 }
 
+// The per-frame errors as lines over time (mm): mimic, and the two baselines.
+std::string error_plot_svg(const std::string& title, const std::vector<double>& mimic, const std::vector<double>& none,
+                           const std::vector<double>& gap, const std::vector<int>& moving, double fps) {
+  const double W = 900, H = 360, x0 = 60, y0 = 40, w = W - x0 - 170, h = H - y0 - 50;
+  const int n = static_cast<int>(mimic.size());
+  double top = 1;
+  for (int t = 0; t < n; ++t) top = std::max({top, mimic[t], none[t], std::min(gap[t], 3 * none[t])});
+  top = std::ceil(top);
+  auto X = [&](double t) { return x0 + w * t / std::max(1, n - 1); };
+  auto Y = [&](double v) { return y0 + h * (1 - std::min(v, top) / top); };
+  std::ostringstream o;
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='13'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << x0 << "' y='22' font-size='15'>" << title << "</text>\n";
+  for (int t = 0; t < n; ++t)  // expressive frames shaded
+    if (moving[t] >= 50) o << "<rect x='" << X(t - 0.5) << "' y='" << y0 << "' width='" << w / std::max(1, n - 1) << "' height='" << h << "' fill='#f2f2f2'/>\n";
+  for (int k = 0; k <= top; ++k)
+    o << "<line x1='" << x0 << "' x2='" << x0 + w << "' y1='" << Y(k) << "' y2='" << Y(k) << "' stroke='#ddd'/><text x='" << x0 - 8
+      << "' y='" << Y(k) + 4 << "' text-anchor='end'>" << k << "</text>\n";
+  const int step = std::max(1, static_cast<int>(std::round(fps)));
+  for (int t = 0; t < n; t += step)
+    o << "<text x='" << X(t) << "' y='" << y0 + h + 18 << "' text-anchor='middle'>" << fmt("%g", t / fps) << " s</text>\n";
+  o << "<text x='18' y='" << y0 + h / 2 << "' transform='rotate(-90 18 " << y0 + h / 2
+    << ")' text-anchor='middle'>mean error on moving vertices (mm)</text>\n";
+  const std::vector<std::tuple<const std::vector<double>*, const char*, const char*>> lines{
+      {&gap, "#9467bd", "identity gap (B's own face)"}, {&none, "#7f7f7f", "doing nothing (R = F)"}, {&mimic, "#1f77b4", "mimic"}};
+  int row = 0;
+  for (const auto& [v, colour, label] : lines) {
+    o << "<polyline fill='none' stroke='" << colour << "' stroke-width='2' points='";
+    for (int t = 0; t < n; ++t)
+      if (moving[t] > 0) o << X(t) << ',' << Y((*v)[t]) << ' ';
+    o << "'/>\n<line x1='" << x0 + w + 15 << "' x2='" << x0 + w + 40 << "' y1='" << y0 + 10 + 22 * row << "' y2='" << y0 + 10 + 22 * row
+      << "' stroke='" << colour << "' stroke-width='3'/><text x='" << x0 + w + 46 << "' y='" << y0 + 14 + 22 * row << "'>" << label
+      << "</text>\n";
+    ++row;
+  }
+  o << "<text x='" << x0 + w + 15 << "' y='" << y0 + 14 + 22 * row << "' fill='#888'>grey: expressive frames</text>\n</svg>\n";
+  return o.str();
+}
+
 }  // namespace
 
 int bench_sequences(const Globals& g, const SequenceBench& opt) {
@@ -80,6 +121,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
       "ratio to lower baseline | below both baselines | jitter result / truth (mm) | frames with new self-x | "
       "frames/s | wall (s) | peak (MB) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   bool failed = false;
+  std::vector<std::pair<std::string, std::string>> pictures;  // file, SVG
 
   for (const auto& dir : dirs) {
     const std::string name = fs::path(dir).filename().string();
@@ -196,6 +238,10 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
                     << " mm, " << fmt("%.1f", 1000.0 * total / wall_ms) << " frames/s, " << fmt("%.0f", peak_mb) << " MB"
                     << std::endl;
         rows.push_back(row);
+        pictures.emplace_back(opt.out + "-" + name + "-" + bases + (variants.size() > 1 ? "-" + std::to_string(&variant - &variants[0]) : "") + ".svg",
+                              error_plot_svg(name + ", " + opt.depth + " depth, " + bases + " base points" +
+                                                 (variant.empty() ? "" : ", " + variant),
+                                             err, dn, ig, moving, fps));
       }
   }
   if (opt.keep.empty()) fs::remove_all(work);
@@ -205,6 +251,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
   OutputBatch batch;
   batch.text(opt.out + ".md", md);
   batch.text(opt.out + ".json", nlohmann::json({{"rows", rows}}).dump(1) + "\n");
+  for (const auto& [file, svg] : pictures) batch.text(file, svg);
   batch.commit();
   if (!g.quiet) std::cerr << "wrote " << opt.out << ".md and " << opt.out << ".json\n";
   std::cout << md;

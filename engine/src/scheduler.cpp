@@ -140,11 +140,12 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
   return out;
 }
 
-Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left) {
+Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
+                const std::vector<std::pair<int, int>>* given) {
   const Triangles faces = F.faces();
   const Points P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
-  const auto allowed = self_intersecting_pairs(faces, P);
+  const auto allowed = given ? *given : self_intersecting_pairs(faces, P);
   std::vector<std::vector<int>> vface(n);
   for (int f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) vface[faces(f, c)].push_back(f);

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "mimic/error.hpp"
+#include "mimic/metrics.hpp"
 #include "mimic/point_index.hpp"
 #include "report_json.hpp"
 
@@ -116,6 +117,7 @@ struct SequenceTracker::State {
   // the camera's noise in its normals (on the shared noisy depth, grid normals are mostly
   // noise), and point-to-plane ICP onto noisy planes lands 0.5-1 mm off; onto R0 it does not.
   Target surface;
+  std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
   PointIndex head;  // F's vertices: which target points are on or near the head
@@ -181,6 +183,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.surface.on_border = s.neutral.T.on_border;
   s.surface.estimate_normals(getenv("MIMIC_K") ? atoi(getenv("MIMIC_K")) : 40, s.neutral.alignment.transform.translation);
   s.transfer->precompute(F);
+  s.allowed = self_intersecting_pairs(F.faces(), F.positions());
   const Points P = F.positions();
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
@@ -335,7 +338,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   }
   if (opt_.job.schedule.guard) {
     int left = 0;
-    out = untangle(F, out, 100, &r.untangled, &left);
+    out = untangle(F, out, 100, &r.untangled, &left, &s.allowed);
     if (left > 0) out = guard_toward(F, F.positions(), out, 0, false, &r.held_back);
   }
   r.ms_transfer = ms_since(t0);

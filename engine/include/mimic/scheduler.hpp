@@ -130,8 +130,10 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // 2.91 against 2.10 mm on the moving vertices). The result may still cross after `max_rounds`
 // (`crossing_left` counts the pairs): then follow with guard_toward. `moved` counts the vertices
 // changed.
+// `allowed`: F's own intersecting pairs (self_intersecting_pairs of F, sorted) where the caller
+// has them already, as a video's frames do; found here otherwise.
 Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr,
-                int* crossing_left = nullptr);
+                int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);

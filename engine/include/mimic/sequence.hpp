@@ -48,7 +48,7 @@ struct SequenceOptions {
   // Per frame: fit iterations starting from the previous frame's fit (the neutral fit uses
   // job.schedule.iterations), and point-to-plane ICP rounds onto the neutral view starting
   // from the previous frame's head pose.
-  int iterations = 3;
+  int iterations = 2;
   int icp = 8;
   // Temporal filters (OneEuro: min_cutoff Hz, beta Hz per mean edge of F per second of speed)
   // on the head pose, on the base points in F's frame (a missing one holds its filtered place)
