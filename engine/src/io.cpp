@@ -1,9 +1,11 @@
 // MeshIO must come before any mesh type (OpenMesh registers its readers and writers here).
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/ImporterT.hh>
 // clang-format off
 #include "mimic/io.hpp"
 // clang-format on
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string_view>
 
 #include "mimic/error.hpp"
 
@@ -48,6 +51,60 @@ void require_file(const std::string& path) {
   if (!file_exists(path)) input_error(path, "cannot open file (missing or unreadable)");
 }
 
+// The OBJ files mimic meets (v and f lines, with vt, vn, groups, smoothing and materials to
+// skip), in one pass over the file in memory. OpenMesh's reader takes about 60 ms on a face of
+// 9.4k vertices: it reads the file twice, line by line through streams. Faces go through
+// OpenMesh's importer, as its reader does, so invalid and non-manifold faces fare the same.
+// False, with `m` to be discarded, on anything else (then OpenMesh's reader decides).
+bool read_simple_obj(const std::string& path, TriMesh& m) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return false;
+  OpenMesh::IO::ImporterT<TriMesh> importer(m);
+  std::vector<TriMesh::VertexHandle> face;
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (p < end) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+    if (!eol) eol = end;
+    while (p < eol && blank(*p)) ++p;
+    const char* word = p;
+    while (p < eol && !blank(*p)) ++p;
+    const std::string_view key(word, static_cast<size_t>(p - word));
+    if (key == "v") {
+      double x[3];
+      for (double& c : x) {
+        while (p < eol && blank(*p)) ++p;
+        const auto r = std::from_chars(p, eol, c);
+        if (r.ec != std::errc()) return false;
+        p = r.ptr;
+      }
+      importer.add_vertex(OpenMesh::Vec3d(x[0], x[1], x[2]));  // colours after x y z: ignored
+    } else if (key == "f") {
+      face.clear();
+      const long nv = static_cast<long>(m.n_vertices());
+      while (true) {
+        while (p < eol && blank(*p)) ++p;
+        if (p == eol) break;
+        long i = 0;
+        const auto r = std::from_chars(p, eol, i);
+        if (r.ec != std::errc() || i == 0) return false;
+        p = r.ptr;
+        while (p < eol && !blank(*p)) ++p;  // "/vt/vn"
+        face.emplace_back(static_cast<int>(i > 0 ? i - 1 : nv + i));  // negative: from the end
+      }
+      if (face.size() < 3) return false;
+      importer.add_face(face);
+    } else if (!(key.empty() || key[0] == '#' || key == "vt" || key == "vn" || key == "g" || key == "o" || key == "s" ||
+                 key == "usemtl" || key == "mtllib")) {
+      return false;
+    }
+    p = eol + 1;
+  }
+  return true;
+}
+
 Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
   require_file(path);
   const std::string ext = extension(path);
@@ -56,7 +113,8 @@ Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
   quiet_openmesh();
   TriMesh m;
   OpenMesh::IO::Options opt;
-  if (!OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
+  if (ext == ".obj" && !read_simple_obj(path, m)) m = TriMesh();
+  if (m.n_vertices() == 0 && !OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
   if (m.n_vertices() == 0) input_error(path, "the mesh has no vertices");
   if (!allow_no_faces && m.n_faces() == 0) input_error(path, "the mesh has no triangles");
   for (auto vh : m.vertices()) {
