@@ -52,8 +52,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
     bool obj = false;
   };
   auto st = std::make_shared<State>();
-  JobOptions& job = st->seq.job;
-  job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (README, "Two fits")
+  JobOptions& job = st->seq.job;  // SequenceOptions' defaults: a video's pipeline, pull and transfer
   cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("-r,--reference", job.reference, "F, A's neutral mesh")->required();
   cmd->add_option("--base-ref", job.base_reference, "base points on F")->required();
@@ -75,7 +74,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--pipeline", st->pipeline, "corr+filter+...+deform for every fit (see 'mimic list')")->capture_default_str();
   cmd->add_option_function<std::string>(
       "--transfer", [st](const std::string& s) { st->seq.job.transfer = StrategySpec::parse(s); },
-      "transfer strategy for R0 -> R1 of each frame (default displacement)");
+      std::string("transfer strategy for R0 -> R1 of each frame (default ") + kSequenceTransfer + ")");
   cmd->add_option("--frame-iterations", st->seq.iterations, "fit iterations per frame, from the last frame's fit")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--frame-icp", st->seq.icp, "ICP rounds per frame aligning it onto the neutral view")

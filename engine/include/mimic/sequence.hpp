@@ -37,11 +37,22 @@ struct OneEuro {
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
+// The default transfer of a video: `displacement` low-passed over 10 mean edges rather than a
+// still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
+// measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
+// less jitter with both (README, "A performance").
+inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
+
 struct SequenceOptions {
   // F, its base points, the camera, depth options, the pipeline and schedule of the neutral
   // fit, the transfer strategy. `job.target_neutral` (with `job.base_target_neutral`) names a
   // separate neutral image; without it the neutral is frame `neutral_frame`.
   JobOptions job;
+  SequenceOptions() {
+    job.pipeline = PipelineSpec::parse(kSequencePipeline);
+    job.transfer = StrategySpec::parse(kSequenceTransfer);
+    job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (README, "Two fits")
+  }
   std::vector<std::string> frames, base_frames;  // a depth image and its base points per frame
   int neutral_frame = 0;
   double fps = 30.0;
