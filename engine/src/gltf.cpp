@@ -148,6 +148,7 @@ void GlbAnimationWriter::write(OutputBatch& batch) {
   // The morph targets: the streamed frames, one view after the small part.
   const size_t frame_bytes = 12 * V;
   const int v_morph = add_view(m, bin.size(), N * frame_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+  m.bufferViews[v_morph].byteStride = 12;  // the spec's rule for a view that several accessors share
   tinygltf::Primitive prim;
   prim.attributes = {{"POSITION", a_pos}, {"NORMAL", a_nrm}};
   prim.indices = a_idx;
