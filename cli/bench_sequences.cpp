@@ -66,10 +66,13 @@ double jitter(int frames, int V, At at) {
   return frames < 3 ? 0.0 : sum / (static_cast<double>(frames - 2) * V);
 }
 
-// The per-frame errors as lines over time (mm): mimic, and the two baselines.
+// Two plots over time: the per-frame error on the moving vertices (mm) of mimic and of the two
+// baselines; and how far the vertex that the performance moves most is from F, in the truth and
+// in mimic (lag and jitter show there directly).
 std::string error_plot_svg(const std::string& title, const std::vector<double>& mimic, const std::vector<double>& none,
-                           const std::vector<double>& gap, const std::vector<int>& moving, double fps) {
-  const double W = 900, H = 360, x0 = 60, y0 = 40, w = W - x0 - 170, h = H - y0 - 50;
+                           const std::vector<double>& gap, const std::vector<int>& moving, double fps,
+                           const std::vector<double>& vtruth, const std::vector<double>& vmimic, int vertex) {
+  const double W = 1000, H = 620, x0 = 60, y0 = 40, w = W - x0 - 270, h = 250;
   const int n = static_cast<int>(mimic.size());
   double top = 1;
   for (int t = 0; t < n; ++t) top = std::max({top, mimic[t], none[t], std::min(gap[t], 3 * none[t])});
@@ -101,7 +104,32 @@ std::string error_plot_svg(const std::string& title, const std::vector<double>& 
       << "</text>\n";
     ++row;
   }
-  o << "<text x='" << x0 + w + 15 << "' y='" << y0 + 14 + 22 * row << "' fill='#888'>grey: expressive frames</text>\n</svg>\n";
+  o << "<text x='" << x0 + w + 15 << "' y='" << y0 + 14 + 22 * row << "' fill='#888'>grey: expressive frames</text>\n";
+  // The second plot: one vertex's distance from F.
+  const double y1 = y0 + h + 70;
+  double vtop = 1;
+  for (int t = 0; t < n; ++t) vtop = std::max({vtop, vtruth[t], vmimic[t]});
+  vtop = std::ceil(vtop);
+  auto Y1 = [&](double v) { return y1 + h * (1 - std::min(v, vtop) / vtop); };
+  o << "<text x='" << x0 << "' y='" << y1 - 12 << "' font-size='15'>vertex " << vertex
+    << ", the one the performance moves most: its distance from F (mm)</text>\n";
+  const int vstep = std::max(1, static_cast<int>(vtop / 6));
+  for (int k = 0; k <= vtop; k += vstep)
+    o << "<line x1='" << x0 << "' x2='" << x0 + w << "' y1='" << Y1(k) << "' y2='" << Y1(k) << "' stroke='#ddd'/><text x='" << x0 - 8
+      << "' y='" << Y1(k) + 4 << "' text-anchor='end'>" << k << "</text>\n";
+  for (int t = 0; t < n; t += step)
+    o << "<text x='" << X(t) << "' y='" << y1 + h + 18 << "' text-anchor='middle'>" << fmt("%g", t / fps) << " s</text>\n";
+  row = 0;
+  for (const auto& [v, colour, label] : std::vector<std::tuple<const std::vector<double>*, const char*, const char*>>{
+           {&vtruth, "#2ca02c", "truth"}, {&vmimic, "#1f77b4", "mimic"}}) {
+    o << "<polyline fill='none' stroke='" << colour << "' stroke-width='2' points='";
+    for (int t = 0; t < n; ++t) o << X(t) << ',' << Y1((*v)[t]) << ' ';
+    o << "'/>\n<line x1='" << x0 + w + 15 << "' x2='" << x0 + w + 40 << "' y1='" << y1 + 10 + 22 * row << "' y2='" << y1 + 10 + 22 * row
+      << "' stroke='" << colour << "' stroke-width='3'/><text x='" << x0 + w + 46 << "' y='" << y1 + 14 + 22 * row << "'>" << label
+      << "</text>\n";
+    ++row;
+  }
+  o << "</svg>\n";
   return o.str();
 }
 
@@ -206,6 +234,16 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
           }
         }
         const int V = static_cast<int>(P0.rows());
+        int vmax = 0;  // the vertex the truth moves most, over the whole video
+        double far = -1;
+        for (int t = 0; t < N; ++t)
+          for (int v = 0; v < V; ++v)
+            if (const double d = (truth[t].row(v) - P0.row(v)).norm(); d > far) far = d, vmax = v;
+        std::vector<double> vtruth(total), vmimic(total);
+        for (int t = 0; t < total; ++t) {
+          vtruth[t] = (truth[t % N].row(vmax) - P0.row(vmax)).norm() * mm;
+          vmimic[t] = (anim.frames[t].row(vmax) - P0.row(vmax)).norm() * mm;
+        }
         const double jr = jitter(total, V, [&](int t) -> const Points& { return anim.frames[t]; }) * mm;
         const double jt = jitter(total, V, [&](int t) -> const Points& { return truth[t % N]; }) * mm;
         const double n = std::max(expressive, 1);
@@ -241,7 +279,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
         pictures.emplace_back(opt.out + "-" + name + "-" + bases + (variants.size() > 1 ? "-" + std::to_string(&variant - &variants[0]) : "") + ".svg",
                               error_plot_svg(name + ", " + opt.depth + " depth, " + bases + " base points" +
                                                  (variant.empty() ? "" : ", " + variant),
-                                             err, dn, ig, moving, fps));
+                                             err, dn, ig, moving, fps, vtruth, vmimic, vmax));
       }
   }
   if (opt.keep.empty()) fs::remove_all(work);
