@@ -341,6 +341,23 @@ class BoxTree {
     for (int id : order_) sorted_.push_back(boxes[id]);
   }
 
+  // The same tree over new boxes (one per box given to the constructor, same order): the
+  // hierarchy stays, each node's box is recomputed. Nodes come after their parent in nodes_,
+  // so one pass from the back sees children first. Linear, and far cheaper than a rebuild.
+  void refit(const std::vector<Box>& boxes) {
+    for (size_t i = 0; i < order_.size(); ++i) sorted_[i] = boxes[order_[i]];
+    for (int id = static_cast<int>(nodes_.size()) - 1; id >= 0; --id) {
+      Node& n = nodes_[id];
+      n.box = Box();
+      if (n.left >= 0) {
+        n.box = nodes_[n.left].box;
+        n.box.grow(nodes_[n.right].box);
+      } else {
+        for (int i = n.first; i < n.first + n.count; ++i) n.box.grow(sorted_[i]);
+      }
+    }
+  }
+
   // At least `pieces` node pairs (fewer when the tree runs out) that split the search: every
   // overlapping pair of boxes lies under exactly one of them. Independent of the thread count.
   std::vector<NodePair> split(size_t pieces) const {
@@ -561,30 +578,33 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangl
   });
 }
 
-struct SweptTriangleTree::Impl {
+struct TriangleTree::Impl {
   Triangles faces;
   BoxTree tree;
-  Impl(const Triangles& f, std::vector<Box> boxes) : faces(f), tree(boxes) {}
+  Impl(const Triangles& f, const std::vector<Box>& boxes) : faces(f), tree(boxes) {}
 };
 
-namespace {
-std::vector<Box> swept_boxes(const Triangles& faces, const Points& from, const Points& to) {
-  std::vector<Box> boxes = triangle_boxes(faces, from);
-  for (int f = 0; f < static_cast<int>(faces.rows()); ++f)
-    for (int k = 0; k < 3; ++k) boxes[f].grow(to.row(faces(f, k)).transpose());
-  return boxes;
+TriangleTree::TriangleTree(const Triangles& faces, const Points& positions) {
+  check_faces(faces, positions);
+  impl_ = std::make_unique<Impl>(faces, triangle_boxes(faces, positions));
 }
-}  // namespace
+TriangleTree::~TriangleTree() = default;
 
-SweptTriangleTree::SweptTriangleTree(const Triangles& faces, const Points& from, const Points& to) {
-  check_same_rows(from, to);
-  check_faces(faces, from);
-  impl_ = std::make_unique<Impl>(faces, swept_boxes(faces, from, to));
+std::vector<std::pair<int, int>> TriangleTree::pairs(const Points& positions) {
+  const Triangles& faces = impl_->faces;
+  check_faces(faces, positions);
+  impl_->tree.refit(triangle_boxes(faces, positions));
+  const BoxTree& tree = impl_->tree;
+  const auto work = tree.split(256);
+  return pairs_in_parallel(static_cast<int>(work.size()), true, [&](int k, auto& out) {
+    tree.overlapping_pairs(work[k], [&](int f, int g) {
+      if (crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+    });
+  });
 }
-SweptTriangleTree::~SweptTriangleTree() = default;
 
-std::vector<std::pair<int, int>> SweptTriangleTree::pairs_involving(const Points& positions,
-                                                                    const std::vector<int>& subset) const {
+std::vector<std::pair<int, int>> TriangleTree::pairs_involving(const Points& positions,
+                                                               const std::vector<int>& subset) {
   const Triangles& faces = impl_->faces;
   check_faces(faces, positions);
   const int n = static_cast<int>(faces.rows());
@@ -598,26 +618,22 @@ std::vector<std::pair<int, int>> SweptTriangleTree::pairs_involving(const Points
   std::vector<int> inside;
   for (int f = 0; f < n; ++f)
     if (in_subset[f]) inside.push_back(f);
-  // Each triangle of the subset, at `positions`, against every swept box: a triangle's box at
-  // `positions` lies in its swept box, so no overlapping pair is missed, and the exact test
-  // decides as in self_intersecting_pairs. A pair within the subset is tested once.
+  const std::vector<Box> boxes = triangle_boxes(faces, positions);
+  impl_->tree.refit(boxes);
+  const BoxTree& tree = impl_->tree;
+  // Each triangle of the subset against the tree; a pair within the subset is tested once.
   constexpr int kBlock = 64;
   const int blocks = (static_cast<int>(inside.size()) + kBlock - 1) / kBlock;
-  auto pairs = pairs_in_parallel(blocks, inside.size() >= 1000, [&](int k, auto& out) {
+  return pairs_in_parallel(blocks, inside.size() >= 1000, [&](int k, auto& out) {
     const int end = std::min((k + 1) * kBlock, static_cast<int>(inside.size()));
     for (int i = k * kBlock; i < end; ++i) {
       const int f = inside[i];
-      Box b;
-      for (int c = 0; c < 3; ++c) b.grow(positions.row(faces(f, c)).transpose());
-      impl_->tree.overlapping(b, [&](int g) {
+      tree.overlapping(boxes[f], [&](int g) {
         if (g == f || (in_subset[g] && g < f)) return;
-        Box bg;  // g's box where it is now, which the swept one may well exceed
-        for (int c = 0; c < 3; ++c) bg.grow(positions.row(faces(g, c)).transpose());
-        if (b.overlaps(bg) && crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+        if (crossing(faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
       });
     }
   });
-  return pairs;
 }
 
 // ---- inputs ------------------------------------------------------------------------------

@@ -33,7 +33,7 @@ void update_crossings(std::vector<std::pair<int, int>>& crossing, const std::vec
 // triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
 // that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
 // vertices held back.
-Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest, const Points& prev,
+Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree, const Points& rest, const Points& prev,
                     const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
                     bool check_flips, IterationReport& rep) {
   const int n = mesh.n_vertices(), nf = static_cast<int>(faces.rows());
@@ -52,7 +52,6 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
   // A few halvings, then the vertices still involved stop where they were; that ends in a clean
   // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
   constexpr int kHalvings = 3, kMaxRounds = 40;
-  std::unique_ptr<SweptTriangleTree> swept;
   for (int round = 0;; ++round) {
     const Points Y = prev + alpha.asDiagonal() * (next - prev);
     // Compared exactly: a triangle left out keeps its status because its corners are the same.
@@ -63,11 +62,8 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, const Points& rest
       if (moved[faces(f, 0)] || moved[faces(f, 1)] || moved[faces(f, 2)]) changed.push_back(f), changed_mark[f] = 1;
     X = Y;
 
-    // Round 0 searches the whole mesh; later rounds move vertices back along their way from
-    // prev to next, so one tree over the triangles' swept boxes serves them all.
-    if (round == 1) swept = std::make_unique<SweptTriangleTree>(faces, prev, next);
-    update_crossings(crossing, changed_mark,
-                     round == 0 ? self_intersecting_pairs(faces, X) : swept->pairs_involving(X, changed), allowed);
+    // Round 0 searches the whole mesh, later rounds what moved, all with one tree refitted.
+    update_crossings(crossing, changed_mark, round == 0 ? tree.pairs(X) : tree.pairs_involving(X, changed), allowed);
     if (check_flips) {
       Triangles sub(changed.size(), 3);
       for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
@@ -134,8 +130,8 @@ void check_shape(const Points& next, const Mesh& R, int k) {
 Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips, int* held_back) {
   const Triangles faces = F.faces();
   IterationReport rep;
-  Points out = guarded_step(F, faces, F.positions(), from, to, self_intersecting_pairs(faces, F.positions()), rings,
-                            check_flips, rep);
+  TriangleTree tree(faces, F.positions());
+  Points out = guarded_step(F, faces, tree, F.positions(), from, to, tree.pairs(F.positions()), rings, check_flips, rep);
   if (held_back) *held_back = rep.held_back;
   return out;
 }
@@ -224,7 +220,10 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     p_.deformation->precompute(F);
     faces_ = F.faces();
     // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
-    allowed_ = options_.guard ? self_intersecting_pairs(faces_, rest) : std::vector<std::pair<int, int>>{};
+    // One broad phase for every guard round of every iteration: the deformations keep F's
+    // topology, so the tree built on F is refitted to each shape rather than rebuilt.
+    tree_ = options_.guard ? std::make_unique<TriangleTree>(faces_, rest) : nullptr;
+    allowed_ = options_.guard ? tree_->pairs(rest) : std::vector<std::pair<int, int>>{};
     rest_ = rest;
   }
   const Triangles& faces = faces_;
@@ -251,7 +250,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     rep.ms_deform = ms_since(t0);
     if (options_.guard) {
       t0 = Clock::now();
-      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
+      next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
       rep.ms_guard = ms_since(t0);
     }
     R.set_positions(next);
@@ -328,7 +327,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     rep.ms_deform = ms_since(t0);
     if (options_.guard) {
       t0 = Clock::now();
-      next = guarded_step(R, faces, rest, P, next, allowed, options_.guard_rings, true, rep);
+      next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
       rep.ms_guard = ms_since(t0);
     }
     R.set_positions(next);

@@ -87,17 +87,16 @@ inline int count_self_intersections(const Triangles& faces, const Points& positi
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());
 }
 
-// A broad phase built once for every shape between two: each triangle's box covers it with each
-// of its vertices anywhere on the segment from its row of `from` to its row of `to` (#V by 3
-// each). The guard moves vertices back along those segments round after round, so one tree
-// serves all its rounds, and a round costs what its moved triangles touch, not the whole mesh.
-class SweptTriangleTree {
+// The broad phase of the two searches above, built once for a topology and refitted to each
+// new shape: the hierarchy stays, only its boxes are recomputed (linear in the triangles). For
+// a run of shapes that differ by a deformation, as the guard's rounds and a fit's iterations
+// are, that replaces a rebuild per shape. Results are those of the functions above.
+class TriangleTree {
  public:
-  SweptTriangleTree(const Triangles& faces, const Points& from, const Points& to);
-  ~SweptTriangleTree();
-  // self_intersecting_pairs_involving(faces, positions, subset), for `positions` with every
-  // vertex on its segment (elsewhere pairs may be missed).
-  std::vector<std::pair<int, int>> pairs_involving(const Points& positions, const std::vector<int>& subset) const;
+  TriangleTree(const Triangles& faces, const Points& positions);  // the tree's layout follows `positions`
+  ~TriangleTree();
+  std::vector<std::pair<int, int>> pairs(const Points& positions);  // self_intersecting_pairs
+  std::vector<std::pair<int, int>> pairs_involving(const Points& positions, const std::vector<int>& subset);
 
  private:
   struct Impl;

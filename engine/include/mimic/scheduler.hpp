@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "mimic/metrics.hpp"
 #include "mimic/strategy.hpp"
 
 namespace mimic {
@@ -112,6 +113,7 @@ class Scheduler {
   Points rest_;  // the F the deformation was last precomputed on (empty: none yet)
   Triangles faces_;
   std::vector<std::pair<int, int>> allowed_;  // F's own intersecting triangle pairs
+  std::unique_ptr<TriangleTree> tree_;        // the guard's broad phase, on F's triangles
 };
 
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
