@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Time and peak memory of one fit against the mesh size. The shared cases are subdivided by
+# OpenMesh's Loop subdivider (scripts/subdivide.cpp), 0, 1 and 2 steps: 9.4k, 37k and 149k
+# vertices. A_neutral and both ground truths are subdivided the same way, so the truths stay
+# exact, and the base points keep their vertex ids. T, the depth image, is the same at every
+# size. Prints one row per case and vertex count: wall time and peak memory of the whole
+# process (/usr/bin/time), the report's phases, and the fit and transfer errors.
+#
+#   bash scripts/bench_scaling.sh [CASE_DIR ...]      # default: every case in ../shared/data/faces
+#   env: BUILD (build folder, default build), OUT (default out/scaling), STEPS (default "0 1 2"),
+#        MIMIC_ARGS (extra transfer options, e.g. a --pipeline)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${BUILD:-build}
+OUT=${OUT:-out/scaling}
+STEPS=${STEPS:-0 1 2}
+MIMIC=$BUILD/mimic
+mkdir -p "$OUT"
+g++ -O2 -std=c++17 scripts/subdivide.cpp -lOpenMeshCore -o "$OUT/subdivide"
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=(../shared/data/faces/c*/)
+
+echo "| case | vertices | wall (s) | peak (MB) | load | align | search | filter | deform | guard | measure | fit all (mm) | transfer moving (mm) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+for c in "${cases[@]}"; do
+  c=${c%/}
+  name=$(basename "$c" | cut -d_ -f1-3)
+  for s in $STEPS; do
+    d=$OUT/$name/s$s
+    mkdir -p "$d"
+    if [ "$s" = 0 ]; then
+      for f in A_neutral A_expr_groundtruth B_expr_groundtruth; do cp "$c/$f.obj" "$d/$f.obj"; done
+    else
+      "$OUT/subdivide" "$s" "$c/A_neutral.obj" "$d/A_neutral.obj" "$c/A_expr_groundtruth.obj" "$d/A_expr_groundtruth.obj" \
+        "$c/B_expr_groundtruth.obj" "$d/B_expr_groundtruth.obj" >/dev/null
+    fi
+    # shellcheck disable=SC2086
+    /usr/bin/time -f "%e %M" -o "$d/time.txt" "$MIMIC" -q transfer -r "$d/A_neutral.obj" -t "$c/B_expr_depth.png" \
+      --camera "$c/camera.json" --base-ref "$c/A_landmarks.txt" --base-target "$c/B_landmarks.txt" \
+      ${MIMIC_ARGS:-} -o "$d/R.obj"
+    "$MIMIC" eval --result "$d/R.obj" --truth "$d/B_expr_groundtruth.obj" --reference "$d/A_neutral.obj" --json "$d/fit.json" >/dev/null
+    "$MIMIC" eval --result "$d/R.obj" --truth "$d/A_expr_groundtruth.obj" --reference "$d/A_neutral.obj" --json "$d/transfer.json" >/dev/null
+    python3 - "$d" "$name" <<'PY'
+import json, sys
+d, name = sys.argv[1], sys.argv[2]
+wall, kb = open(d + "/time.txt").read().split()[-2:]
+r = json.load(open(d + "/R.report.json"))
+ms = r["totals"]["ms"]
+fit, tr = json.load(open(d + "/fit.json")), json.load(open(d + "/transfer.json"))
+cols = [name, str(r["inputs"]["vertices"]), "%.2f" % float(wall), "%.0f" % (int(kb) / 1024)]
+cols += ["%.0f" % ms[k] for k in ("load", "align", "search", "filter", "deform", "guard", "measure")]
+cols += ["%.2f" % fit["mean_mm"], "%.2f" % tr["moving_mean_mm"]]
+print("| " + " | ".join(cols) + " |")
+PY
+  done
+done
