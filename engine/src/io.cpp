@@ -418,6 +418,32 @@ void OutputBatch::mesh(const std::string& path, const Mesh& topology, const Poin
   const std::string ext = extension(path);
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl" && ext != ".om")
     input_error(path, "unsupported output mesh format '" + ext + "' (use .obj, .ply, .off, .stl or .om)");
+  if (ext == ".obj") {
+    // Written here, in OpenMesh's layout (a count line, then v with 10 decimals and f lines),
+    // without its copy of the mesh and its streams: 3 ms instead of about 35 on a face of 9.4k
+    // vertices. And from the doubles themselves: OpenMesh's writer rounds them to float first.
+    if (positions.rows() != topology.n_vertices()) throw std::invalid_argument("OutputBatch::mesh: one row per vertex");
+    const Triangles f = topology.faces();
+    std::string out = "# " + std::to_string(positions.rows()) + " vertices, " + std::to_string(f.rows()) + " faces\n";
+    out.reserve(out.size() + 48 * static_cast<size_t>(positions.rows()) + 24 * static_cast<size_t>(f.rows()));
+    char buf[32];
+    auto put = [&](double x) {
+      out += ' ';
+      out.append(buf, std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, 10).ptr);
+    };
+    for (long v = 0; v < positions.rows(); ++v) {
+      out += 'v';
+      for (int c = 0; c < 3; ++c) put(positions(v, c));
+      out += '\n';
+    }
+    for (long t = 0; t < f.rows(); ++t) {
+      out += 'f';
+      for (int c = 0; c < 3; ++c) (out += ' ') += std::to_string(f(t, c) + 1);
+      out += '\n';
+    }
+    text(path, out);
+    return;
+  }
   quiet_openmesh();
   TriMesh m = topology.openmesh();
   for (auto vh : m.vertices())
