@@ -1,5 +1,6 @@
 #include "mimic/job.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -316,27 +317,37 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   std::vector<std::string> fnames;
   for (const auto& f : opt.pipeline.filters) fnames.push_back(f.name);
 
-  std::ostringstream corr;
-  corr << std::setprecision(9) << "target,vertex,error,rejected_by\n";
+  // Numbers as a stream with precision 9 writes them (%.9g), without the stream: tens of
+  // thousands of rows took about 12 ms through one.
+  char buf[32];
+  auto num = [&buf](std::string& s, double x) {
+    s.append(buf, std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 9).ptr);
+  };
+  std::string corr = "target,vertex,error,rejected_by\n";
   std::vector<char> listed(in.T.size(), 0);
   for (size_t i = 0; i < result.pairs.size(); ++i) {
     const Pair& p = result.pairs[i];
     listed[p.target] = 1;
-    corr << p.target << ',' << p.vertex << ',' << p.error << ','
-         << (result.status[i] == kKept ? "" : fnames[result.status[i]]) << '\n';
+    corr += std::to_string(p.target) + ',' + std::to_string(p.vertex) + ',';
+    num(corr, p.error);
+    corr += ',' + (result.status[i] == kKept ? std::string() : fnames[result.status[i]]) + '\n';
   }
   for (int j = 0; j < in.T.size(); ++j)
-    if (!listed[j]) corr << j << ",-1,,no_candidate\n";
-  batch.text(base + ".correspondence.csv", corr.str());
+    if (!listed[j]) corr += std::to_string(j) + ",-1,,no_candidate\n";
+  batch.text(base + ".correspondence.csv", corr);
 
-  std::ostringstream disp;
-  disp << std::setprecision(9) << "vertex,dx,dy,dz\n";
+  std::string disp = "vertex,dx,dy,dz\n";
   const Points P0 = in.F.positions();
   for (int v = 0; v < in.F.n_vertices(); ++v) {
     const Vec3 d = (job.positions.row(v) - P0.row(v)).transpose();
-    disp << v << ',' << d.x() << ',' << d.y() << ',' << d.z() << '\n';
+    disp += std::to_string(v);
+    for (int c = 0; c < 3; ++c) {
+      disp += ',';
+      num(disp, d[c]);
+    }
+    disp += '\n';
   }
-  batch.text(base + ".displacement.csv", disp.str());
+  batch.text(base + ".displacement.csv", disp);
 
   using nlohmann::json;
   json j;
