@@ -72,7 +72,7 @@ double jitter(int frames, int V, At at) {
 std::string error_plot_svg(const std::string& title, const std::vector<double>& mimic, const std::vector<double>& none,
                            const std::vector<double>& gap, const std::vector<int>& moving, double fps,
                            const std::vector<double>& vtruth, const std::vector<double>& vmimic, int vertex) {
-  const double W = 1000, H = 620, x0 = 60, y0 = 40, w = W - x0 - 270, h = 250;
+  const double W = 1000, H = 650, x0 = 60, y0 = 40, w = W - x0 - 270, h = 250;
   const int n = static_cast<int>(mimic.size());
   double top = 1;
   for (int t = 0; t < n; ++t) top = std::max({top, mimic[t], none[t], std::min(gap[t], 3 * none[t])});
