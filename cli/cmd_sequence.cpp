@@ -111,6 +111,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
       std::fprintf(stderr, "F: %d vertices; %d frames at %g fps; neutral fitted in %.0f ms\n",
                    tracker.reference().n_vertices(), n, seq.fps, tracker.ms_neutral());
     GlbAnimationWriter glb(st->out + "/A.glb", tracker.reference(), seq.fps);
+    // Every output appears at the end or not at all: the frames' OBJs go to temporary files as
+    // they come (the batch keeps only their names) and are renamed with A.glb and sequence.json.
+    OutputBatch batch;
     std::vector<FrameReport> reports;
     FrameProgress progress(g, n);
     g_stop = 0;
@@ -124,9 +127,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
       if (st->obj) {
         char name[32];
         std::snprintf(name, sizeof name, "/frame_%04d.obj", i);
-        OutputBatch one;  // each frame's file appears whole
-        one.mesh(st->out + name, tracker.reference(), A);
-        one.commit();
+        batch.mesh(st->out + name, tracker.reference(), A);
       }
       r.ms_write = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tw).count();
       reports.push_back(r);
@@ -134,10 +135,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
     }
     std::signal(SIGINT, old);
     if (g_stop) {
-      std::cerr << "\nmimic: cancelled after " << reports.size() << " frames; A.glb and sequence.json not written\n";
+      std::cerr << "\nmimic: cancelled after " << reports.size() << " frames; nothing written\n";
       return 130;
     }
-    OutputBatch batch;  // both or neither
     glb.write(batch);
     batch.text(st->out + "/sequence.json", sequence_json(seq, tracker, reports, elapsed()));
     batch.commit();
