@@ -1,0 +1,522 @@
+// `mimic sequence`: a depth video of B in, A performing the same out. A synthetic performance
+// with a known answer (each frame F plus an exact displacement, seen through a moving head),
+// the glb read back, bad input, the frame lists and the temporal filter, and the shared video.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "helpers.hpp"
+#include "png_writer.hpp"
+#include "mimic/depth.hpp"
+#include "mimic/gltf.hpp"
+#include "mimic/io.hpp"
+#include "mimic/metrics.hpp"
+#include "mimic/sequence.hpp"
+
+using namespace mimic;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using test::contains;
+using test::run_mimic;
+using test::write_file;
+
+// ---- a synthetic performance ------------------------------------------------------------
+
+// A face-like height field in a head frame like ICT's (metres, +y up, +z out of the face): a
+// dome 20 x 24 cm with a nose and two eye sockets, a 67 x 81 grid (5427 vertices). Its edges
+// are 3 mm, as the shared faces' are: the transfer's low-pass is measured in F's edges.
+// The base points are named as a detector's, so that the head pose starts from the nose and
+// the eye corners as on a real face, and the mouth points move with the expression.
+struct Face {
+  Mesh F;
+  std::vector<std::string> names;
+  std::vector<int> vertex;
+};
+
+constexpr int kNx = 67, kNy = 81;
+constexpr double kStep = 0.003;
+
+int vertex_at(double x, double y) {
+  const int ix = static_cast<int>(std::lround((x + 0.1) / kStep)), iy = static_cast<int>(std::lround((y + 0.12) / kStep));
+  return iy * kNx + ix;
+}
+
+Face make_face() {
+  TriMesh m = test::grid(kNx, kNy, kStep).openmesh();
+  auto g = [](double x, double y, double s) { return std::exp(-(x * x + y * y) / (2 * s * s)); };
+  for (auto vh : m.vertices()) {
+    auto& p = m.point(vh);
+    const double x = p[0] - 0.1, y = p[1] - 0.12;
+    const double dome = 0.05 * (1 - (x / 0.13) * (x / 0.13) - (y / 0.16) * (y / 0.16));
+    const double nose = 0.022 * std::exp(-x * x / (2 * 0.012 * 0.012) - (y - 0.01) * (y - 0.01) / (2 * 0.025 * 0.025));
+    const double eyes = -0.008 * (g(x - 0.035, y - 0.035, 0.012) + g(x + 0.035, y - 0.035, 0.012));
+    p = TriMesh::Point(x, y, dome + nose + eyes);
+  }
+  Face f{Mesh(std::move(m)), {}, {}};
+  const std::vector<std::pair<std::string, std::pair<double, double>>> points = {
+      {"nose_tip", {0, 0.01}},
+      {"nose_bridge", {0, 0.04}},
+      {"R_eye_outer_corner", {-0.055, 0.035}},
+      {"R_eye_inner_corner", {-0.02, 0.035}},
+      {"L_eye_inner_corner", {0.02, 0.035}},
+      {"L_eye_outer_corner", {0.055, 0.035}},
+      {"R_cheek", {-0.06, -0.02}},
+      {"L_cheek", {0.06, -0.02}},
+      {"mouth_right_corner", {-0.03, -0.05}},
+      {"mouth_left_corner", {0.03, -0.05}},
+      {"upper_lip", {0, -0.035}},
+      {"lower_lip", {0, -0.065}},
+      {"chin", {0, -0.095}},
+  };
+  for (const auto& [name, xy] : points) f.names.push_back(name), f.vertex.push_back(vertex_at(xy.first, xy.second));
+  return f;
+}
+
+int base_id(const Face& f, const std::string& name) {
+  return static_cast<int>(std::find(f.names.begin(), f.names.end(), name) - f.names.begin());
+}
+
+// A small depth camera (mm units, as the shared videos' and most real ones) about 0.6 m from
+// the face: the face covers some 90 x 110 pixels, 2.2 mm apart.
+Camera make_camera(int width = 140, int height = 150) {
+  Camera c;
+  c.width = width, c.height = height;
+  c.fx = c.fy = 250;
+  c.cx = (width - 1) / 2.0, c.cy = (height - 1) / 2.0;
+  c.depth_scale = 0.001;
+  return c;
+}
+
+void write_camera(const std::string& path, const Camera& c) {
+  write_file(path, "{\"width\": " + std::to_string(c.width) + ", \"height\": " + std::to_string(c.height) +
+                       ", \"fx\": " + std::to_string(c.fx) + ", \"fy\": " + std::to_string(c.fy) +
+                       ", \"cx\": " + std::to_string(c.cx) + ", \"cy\": " + std::to_string(c.cy) +
+                       ", \"depth_scale\": " + std::to_string(c.depth_scale) + "}\n");
+}
+
+// Depth of the triangles `faces` at `P` (camera frame) in the camera's units, 0 where no
+// triangle is seen: the nearest triangle at each pixel centre. 1/z is affine over a planar
+// triangle's image, so interpolating it is exact.
+std::vector<int> render_depth(const Camera& cam, const Triangles& faces, const Points& P) {
+  std::vector<double> z(static_cast<size_t>(cam.width) * cam.height, std::numeric_limits<double>::infinity());
+  for (int f = 0; f < faces.rows(); ++f) {
+    double u[3], v[3], iz[3];
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 p = P.row(faces(f, i)).transpose();
+      u[i] = cam.fx * p.x() / p.z() + cam.cx, v[i] = cam.fy * p.y() / p.z() + cam.cy, iz[i] = 1.0 / p.z();
+    }
+    const double area = (u[1] - u[0]) * (v[2] - v[0]) - (u[2] - u[0]) * (v[1] - v[0]);
+    if (std::abs(area) < 1e-12) continue;
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({u[0], u[1], u[2]})))),
+              u1 = std::min(cam.width - 1, static_cast<int>(std::floor(std::max({u[0], u[1], u[2]})))),
+              v0 = std::max(0, static_cast<int>(std::ceil(std::min({v[0], v[1], v[2]})))),
+              v1 = std::min(cam.height - 1, static_cast<int>(std::floor(std::max({v[0], v[1], v[2]}))));
+    for (int y = v0; y <= v1; ++y)
+      for (int x = u0; x <= u1; ++x) {
+        const double b1 = ((x - u[0]) * (v[2] - v[0]) - (u[2] - u[0]) * (y - v[0])) / area;
+        const double b2 = ((u[1] - u[0]) * (y - v[0]) - (x - u[0]) * (v[1] - v[0])) / area;
+        const double b0 = 1 - b1 - b2;
+        if (b0 < -1e-9 || b1 < -1e-9 || b2 < -1e-9) continue;
+        double& d = z[static_cast<size_t>(y) * cam.width + x];
+        d = std::min(d, 1.0 / (b0 * iz[0] + b1 * iz[1] + b2 * iz[2]));
+      }
+  }
+  std::vector<int> out(z.size(), 0);
+  for (size_t i = 0; i < z.size(); ++i)
+    if (std::isfinite(z[i])) out[i] = static_cast<int>(std::lround(z[i] / cam.depth_scale));
+  return out;
+}
+
+// What a synthetic run needs and the answer it should give.
+struct Synthetic {
+  std::string dir;
+  Face face;                    // F as mimic reads it back from dir/F.obj
+  Camera cam;
+  std::vector<Points> offsets;  // per frame: the true displacement of each vertex from F
+  std::string args;             // sequence's inputs (without -o and the run's options)
+};
+
+struct SyntheticOptions {
+  int frames = 20;
+  int hole_frame = -1;     // a patch of zeros over the moving region in this frame's depth
+  int missing_frame = -1;  // upper_lip NaN, lower_lip and R_eye_outer_corner visible 0 in this frame
+};
+
+constexpr double kAmplitude = 0.008;  // the bump's peak displacement, metres
+
+// The expression's weight at frame k: neutral at frames 0-1, rising over 2-6 (a quarter of a
+// second at 25 fps, as fast as a mouth opens in speech), held over 7-13, falling over 14-18,
+// neutral from 19 on.
+double expression(int k) {
+  auto smooth = [](double t) {
+    t = std::clamp(t, 0.0, 1.0);
+    return t * t * (3 - 2 * t);
+  };
+  return std::min(smooth((k - 1) / 6.0), smooth((19 - k) / 6.0));
+}
+
+// Writes F, its base points, camera.json and, per frame k, depth/frame_%04d.png and
+// base/frame_%04d.txt. Frame k is F plus expression(k) times a smooth bump over the mouth, 8 mm
+// at its centre and 25 mm across (sigma), out of the face and a little down as a dropping jaw
+// pushes the lips; seen through a head that turns by up to 4 degrees and moves by up to 5 mm
+// over the frames. The base points are the true 3D points of their vertices.
+Synthetic make_synthetic(const SyntheticOptions& o) {
+  Synthetic s;
+  s.dir = test::temp_dir();
+  s.cam = make_camera();
+  const Face made = make_face();
+  {
+    OutputBatch b;
+    b.mesh(s.dir + "/F.obj", made.F, made.F.positions());
+    b.commit();
+  }
+  s.face = made;
+  s.face.F = read_mesh(s.dir + "/F.obj");  // the F mimic reads, to the digit
+  const Points P = s.face.F.positions();
+  const Triangles faces = s.face.F.faces();
+  std::string ref;
+  for (size_t l = 0; l < s.face.vertex.size(); ++l) {
+    const int v = s.face.vertex[l];
+    char line[160];
+    std::snprintf(line, sizeof line, "%zu %s %d %.9g %.9g %.9g\n", l, s.face.names[l].c_str(), v, P(v, 0), P(v, 1), P(v, 2));
+    ref += line;
+  }
+  write_file(s.dir + "/F_base.txt", ref);
+  write_camera(s.dir + "/camera.json", s.cam);
+  fs::create_directories(s.dir + "/depth");
+  fs::create_directories(s.dir + "/base");
+
+  const Vec3 dir = Vec3(0, -0.35, 1).normalized();
+  const int N = o.frames;
+  const int mouth = vertex_at(0, -0.05);
+  for (int k = 0; k < N; ++k) {
+    const double phase = static_cast<double>(k) / (N - 1);
+    const double a = kAmplitude * expression(k);
+    Points d = Points::Zero(P.rows(), 3);
+    for (int v = 0; v < P.rows(); ++v) {
+      const double dx = P(v, 0), dy = P(v, 1) + 0.05;
+      d.row(v) = a * std::exp(-(dx * dx + dy * dy) / (2 * 0.025 * 0.025)) * dir.transpose();
+    }
+    s.offsets.push_back(d);
+    // camera <- head: the turn, then the flip from +y up, +z out to the camera's +y down, +z forward.
+    const double yaw = 4 * M_PI / 180 * std::sin(2 * M_PI * phase), pitch = 2 * M_PI / 180 * std::sin(M_PI * phase);
+    const Eigen::Matrix3d R = Eigen::Vector3d(1, -1, -1).asDiagonal() *
+                              (Eigen::AngleAxisd(yaw, Vec3::UnitY()) * Eigen::AngleAxisd(pitch, Vec3::UnitX())).toRotationMatrix();
+    const Vec3 t(0.005 * std::sin(2 * M_PI * phase), -0.003 * std::sin(M_PI * phase), 0.6 + 0.004 * std::sin(M_PI * phase));
+    Points C = P + d;
+    for (int v = 0; v < C.rows(); ++v) C.row(v) = (R * C.row(v).transpose() + t).transpose();
+
+    std::vector<int> depth = render_depth(s.cam, faces, C);
+    if (k == o.hole_frame) {
+      // A patch of 9 x 9 pixels (about 2 cm) with no data, centred on the bump.
+      const Vec3 c = C.row(mouth).transpose();
+      const int cu = static_cast<int>(std::lround(s.cam.fx * c.x() / c.z() + s.cam.cx)),
+                cv = static_cast<int>(std::lround(s.cam.fy * c.y() / c.z() + s.cam.cy));
+      for (int y = cv - 4; y <= cv + 4; ++y)
+        for (int x = cu - 4; x <= cu + 4; ++x) depth[static_cast<size_t>(y) * s.cam.width + x] = 0;
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "/depth/frame_%04d.png", k);
+    test::write_png(s.dir + name, s.cam.width, s.cam.height, 16, PNG_COLOR_TYPE_GRAY, depth);
+
+    std::string base;
+    for (size_t l = 0; l < s.face.vertex.size(); ++l) {
+      const Vec3 x = C.row(s.face.vertex[l]).transpose();
+      const std::string& n = s.face.names[l];
+      char line[200];
+      if (k == o.missing_frame && n == "upper_lip")
+        std::snprintf(line, sizeof line, "%zu %s %d 1 nan nan nan\n", l, n.c_str(), s.face.vertex[l]);
+      else
+        std::snprintf(line, sizeof line, "%zu %s %d %d %.9g %.9g %.9g\n", l, n.c_str(), s.face.vertex[l],
+                      k == o.missing_frame && (n == "lower_lip" || n == "R_eye_outer_corner") ? 0 : 1, x.x(), x.y(), x.z());
+      base += line;
+    }
+    std::snprintf(name, sizeof name, "/base/frame_%04d.txt", k);
+    write_file(s.dir + name, base);
+  }
+  s.args = "-q sequence -r " + s.dir + "/F.obj --base-ref " + s.dir + "/F_base.txt --camera " + s.dir +
+           "/camera.json --frames '" + s.dir + "/depth/frame_%04d.png' --base-target '" + s.dir + "/base/frame_%04d.txt'";
+  return s;
+}
+
+// The synthetic performance of the first two tests, run once per process with --obj --fps 25.
+constexpr int kFrames = 20, kHoleFrame = 10, kMissingFrame = 12;
+struct SyntheticRun {
+  Synthetic s;
+  test::RunResult r;
+  std::string out;
+};
+const SyntheticRun& synthetic_run() {
+  static const SyntheticRun run = [] {
+    SyntheticRun x;
+    SyntheticOptions o;
+    o.frames = kFrames, o.hole_frame = kHoleFrame, o.missing_frame = kMissingFrame;
+    x.s = make_synthetic(o);
+    x.out = x.s.dir + "/out";
+    x.r = run_mimic(x.s.args + " --obj --fps 25 -o " + x.out);
+    return x;
+  }();
+  return run;
+}
+
+std::string frame_obj(const std::string& out, int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/frame_%04d.obj", k);
+  return out + name;
+}
+
+// Every file under `dir` (hidden ones too); none if it does not exist.
+std::vector<std::string> files_under(const std::string& dir) {
+  std::vector<std::string> out;
+  if (fs::exists(dir))
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      if (!e.is_directory()) out.push_back(e.path().string());
+  return out;
+}
+
+// A run on bad input: exit 2, one line naming `needle`, and nothing at all in `out`.
+void expect_rejected(const std::string& args, const std::string& needle, const std::string& out) {
+  CAPTURE(args);
+  const auto r = run_mimic(args);
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, needle));
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  const auto left = files_under(out);
+  CHECK_MESSAGE(left.empty(), left.size() << " file(s) left in " << out << ", e.g. " << (left.empty() ? "" : left[0]));
+}
+
+}  // namespace
+
+TEST_CASE("sequence: a synthetic performance through a moving head is recovered frame by frame") {
+  const SyntheticRun& run = synthetic_run();
+  CAPTURE(run.r.out);
+  REQUIRE(run.r.code == 0);
+  const Points P = run.s.face.F.positions();
+  const nlohmann::json report = nlohmann::json::parse(test::read_file(run.out + "/sequence.json"));
+  REQUIRE(report["frames"].size() == kFrames);
+
+  // Per frame: the mean error on the vertices the truth moves more than 1 mm (the issue's
+  // moving vertices), what doing nothing leaves there, and the mean error on the others.
+  std::vector<double> moving(kFrames, 0), nothing(kFrames, 0), still(kFrames, 0);
+  std::vector<int> n_moving(kFrames, 0);
+  for (int k = 0; k < kFrames; ++k) {
+    const Points got = read_mesh(frame_obj(run.out, k)).positions() - P;
+    const Eigen::VectorXd truth = run.s.offsets[k].rowwise().norm(), err = (got - run.s.offsets[k]).rowwise().norm();
+    int n_still = 0;
+    for (int v = 0; v < P.rows(); ++v)
+      if (truth[v] > 0.001) moving[k] += err[v], nothing[k] += truth[v], ++n_moving[k];
+      else still[k] += err[v], ++n_still;
+    if (n_moving[k] > 0) moving[k] /= n_moving[k], nothing[k] /= n_moving[k];
+    still[k] /= n_still;
+    MESSAGE("frame " << k << ": " << n_moving[k] << " moving vertices, error " << 1000 * moving[k] << " mm against "
+                     << 1000 * nothing[k] << " mm doing nothing; the others " << 1000 * still[k] << " mm");
+  }
+  for (int k = 0; k < kFrames; ++k) {
+    CAPTURE(k);
+    // The head turns by up to 4 degrees, 7 mm at the face's edge: a pose lost or not followed
+    // shows here. Measured: at most 0.54 mm, from the head pose's filter lagging the turn
+    // (0.2 mm with the filters off).
+    CHECK(still[k] < 0.0008);
+    // From the third frame of the rise on (frame 5) the face is well under way. The first two
+    // are left out: the temporal filters make the face arrive late, and there the error is at
+    // the do-nothing level (measured 1.03 and 0.90 of it; 0.47 and 0.37 with the filters off).
+    // Measured from frame 5 on: at most 0.74 of doing nothing.
+    if (k >= 5 && n_moving[k] >= 50) CHECK(moving[k] < 0.85 * nothing[k]);
+    // Held (from frame 8, a frame after it is reached), the expression is there. Measured:
+    // 0.39-0.46 of doing nothing (the fits' smoothness leaves about 1 mm).
+    if (k >= 8 && k <= 13) CHECK(moving[k] < 0.6 * nothing[k]);
+  }
+  // The hole and the lost base points are one-frame shocks: the face must not jump on them.
+  // Measured: each within 2 % of its neighbours' mean.
+  for (int k : {kHoleFrame, kMissingFrame}) {
+    CAPTURE(k);
+    CHECK(moving[k] < 1.2 * 0.5 * (moving[k - 1] + moving[k + 1]));
+  }
+
+  // The frame with base points missing names them, and no other frame misses any.
+  const Face& f = run.s.face;
+  std::vector<int> dropped = {base_id(f, "upper_lip"), base_id(f, "lower_lip"), base_id(f, "R_eye_outer_corner")};
+  std::sort(dropped.begin(), dropped.end());
+  for (int k = 0; k < kFrames; ++k) {
+    CAPTURE(k);
+    const auto missing = report["frames"][k]["base_missing"].get<std::vector<int>>();
+    if (k == kMissingFrame) CHECK(missing == dropped);
+    else CHECK(missing.empty());
+  }
+}
+
+TEST_CASE("sequence: the glb reads back with F, every frame at its frame rate, and each frame equal to its OBJ") {
+  const SyntheticRun& run = synthetic_run();
+  CAPTURE(run.r.out);
+  REQUIRE(run.r.code == 0);
+  const GlbAnimation glb = read_glb_animation(run.out + "/A.glb");
+  const Mesh& F = run.s.face.F;
+  REQUIRE(glb.base.rows() == F.n_vertices());
+  CHECK(glb.faces == F.faces());
+  CHECK((glb.base - F.positions()).cwiseAbs().maxCoeff() < 1e-6);  // float32
+  CHECK(glb.fps == 25.0);
+  REQUIRE(glb.frames.size() == kFrames);
+  for (int k = 0; k < kFrames; ++k) {
+    CAPTURE(k);
+    REQUIRE(glb.frames[k].rows() == F.n_vertices());
+    CHECK((glb.frames[k] - read_mesh(frame_obj(run.out, k)).positions()).cwiseAbs().maxCoeff() < 1e-5);
+  }
+}
+
+TEST_CASE("sequence: bad input gives one message naming the file, exit 2, and writes nothing") {
+  SyntheticOptions o;
+  o.frames = 4;
+  const Synthetic s = make_synthetic(o);
+  const std::string out = s.dir + "/out";
+  // doctest runs the body afresh for each SUBCASE: each breaks one input of its own copy. The
+  // bad file is frame 2, so the neutral fit and two frames (and their OBJs) have been done when
+  // it is read.
+  SUBCASE("a frame of another size") {
+    const std::string f = s.dir + "/depth/frame_0002.png";
+    const Camera small = make_camera(100, 90);
+    test::write_png(f, small.width, small.height, 16, PNG_COLOR_TYPE_GRAY,
+                    std::vector<int>(static_cast<size_t>(small.width) * small.height, 600));
+    expect_rejected(s.args + " --obj -o " + out, f, out);
+  }
+  SUBCASE("a gap in the frame numbers") {
+    fs::remove(s.dir + "/depth/frame_0002.png");
+    expect_rejected(s.args + " --obj -o " + out, s.dir + "/depth/frame_0002.png", out);
+  }
+  SUBCASE("a base-point file with one point too few") {
+    const std::string f = s.dir + "/base/frame_0002.txt";
+    std::string text = test::read_file(f);
+    text.erase(text.rfind('\n', text.size() - 2) + 1);
+    write_file(f, text);
+    expect_rejected(s.args + " --obj -o " + out, f, out);
+  }
+  SUBCASE("a neutral frame outside the sequence") {
+    expect_rejected(s.args + " --neutral-frame 4 --obj -o " + out, "--neutral-frame", out);
+  }
+}
+
+TEST_CASE("sequence: list_frames expands a pattern, a folder sorted by name, and a list file") {
+  const std::string dir = test::temp_dir();
+  auto touch = [](const std::string& path) {
+    fs::create_directories(fs::path(path).parent_path());
+    write_file(path, "");
+  };
+  SUBCASE("a printf pattern: every number between the lowest and the highest, in order") {
+    for (const char* f : {"frame_0005.png", "frame_0003.png", "frame_0006.png", "frame_0004.png",
+                          "frame_12.png", "frame_0007.txt", "other.png"})
+      touch(dir + "/p/" + f);
+    const std::vector<std::string> want = {dir + "/p/frame_0003.png", dir + "/p/frame_0004.png",
+                                           dir + "/p/frame_0005.png", dir + "/p/frame_0006.png"};
+    CHECK(list_frames(dir + "/p/frame_%04d.png", ".png") == want);
+  }
+  SUBCASE("a folder: its files of that extension, sorted by name") {
+    for (const char* f : {"b.png", "a10.png", "a2.png", "notes.txt"}) touch(dir + "/f/" + f);
+    const std::vector<std::string> want = {dir + "/f/a10.png", dir + "/f/a2.png", dir + "/f/b.png"};
+    CHECK(list_frames(dir + "/f", ".png") == want);
+    CHECK(list_frames(dir + "/f", ".txt") == std::vector<std::string>{dir + "/f/notes.txt"});
+  }
+  SUBCASE("a list file: relative paths from the list's folder, comments and blank lines skipped") {
+    touch(dir + "/img/x.png");
+    touch(dir + "/lists/y.png");
+    touch(dir + "/abs.png");
+    write_file(dir + "/lists/frames.lst", "# the frames\n../img/x.png\n\n  y.png  # the second\n" + dir + "/abs.png\n");
+    const std::vector<std::string> got = list_frames(dir + "/lists/frames.lst", ".png");
+    REQUIRE(got.size() == 3);
+    CHECK(fs::equivalent(got[0], dir + "/img/x.png"));
+    CHECK(fs::equivalent(got[1], dir + "/lists/y.png"));
+    CHECK(got[2] == dir + "/abs.png");
+    write_file(dir + "/lists/bad.lst", "y.png\nz.png\n");
+    CHECK(contains(test::input_error_of([&] { list_frames(dir + "/lists/bad.lst", ".png"); }), "z.png"));
+  }
+}
+
+namespace {
+// Mean |y(t+1) - y(t)| over a stream of points.
+double variation(const std::vector<Vec3>& y) {
+  double sum = 0;
+  for (size_t t = 1; t < y.size(); ++t) sum += (y[t] - y[t - 1]).norm();
+  return sum / static_cast<double>(y.size() - 1);
+}
+}  // namespace
+
+TEST_CASE("sequence: the temporal filter passes a constant, calms noise and follows a step") {
+  const double dt = 1.0 / 30;
+  auto filter = [] {
+    OneEuro f;
+    f.min_cutoff = 1.0, f.beta = 1.0;  // the tracker's defaults, with the step below for its mean edge
+    return f;
+  };
+  SUBCASE("a constant comes through unchanged") {
+    OneEuro f = filter();
+    const Vec3 c(0.3, -1.2, 7.5);
+    for (int t = 0; t < 60; ++t) CHECK(f(c, dt) == c);
+  }
+  SUBCASE("per-frame noise on a constant is calmed, and a step is followed within a few frames") {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    OneEuro f = filter();
+    std::vector<Vec3> raw, out;
+    const Vec3 c(0.5, 0.5, 0.5), step(1.0, 0, 0);
+    for (int t = 0; t < 150; ++t) {
+      raw.push_back(c + Vec3(noise(rng), noise(rng), noise(rng)));
+      out.push_back(f(raw.back(), dt));
+    }
+    const double calm = variation(out) / variation(raw);
+    MESSAGE("frame-to-frame variation, filtered over raw: " << calm);
+    CHECK(calm < 0.3);
+    // A step of 100 times the noise, as a fast expression against depth noise. Measured: 4
+    // frames to within 5 % of it (with beta = 0, 16).
+    int frames = 0;
+    for (; frames < 60; ++frames)
+      if ((f(c + step + Vec3(noise(rng), noise(rng), noise(rng)), dt) - (c + step)).norm() < 0.05) break;
+    MESSAGE("frames to reach 95 % of a step: " << frames + 1);
+    CHECK(frames + 1 <= 10);
+  }
+}
+
+TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with no new self-intersection") {
+  const std::string seq = test::shared_path("data/sequences/s01_talk_A-id0_B-id1");
+  MIMIC_REQUIRE_SHARED(seq);
+  const std::string root = fs::canonical(seq).string(), dir = test::temp_dir();
+  const int n = 15;
+  std::string depth, base;
+  for (int k = 0; k < n; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d", k);
+    depth += root + "/depth/noisy/" + name + ".png\n";
+    base += root + "/landmarks/noisy/" + name + ".txt\n";
+  }
+  write_file(dir + "/depth.lst", depth);
+  write_file(dir + "/base.lst", base);
+  const auto r = run_mimic("-q sequence -r " + root + "/A_neutral.obj --base-ref " + root + "/A_landmarks.txt --camera " +
+                           root + "/camera.json --frames " + dir + "/depth.lst --base-target " + dir + "/base.lst -o " +
+                           dir + "/out");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const GlbAnimation glb = read_glb_animation(dir + "/out/A.glb");
+  CHECK(glb.fps == 30.0);
+  REQUIRE(glb.frames.size() == n);
+  const Mesh F = read_mesh(root + "/A_neutral.obj");
+  const auto own = self_intersecting_pairs(F.faces(), F.positions());
+  const std::set<std::pair<int, int>> allowed(own.begin(), own.end());
+  for (int k = 0; k < n; ++k) {
+    CAPTURE(k);
+    int added = 0;
+    for (const auto& p : self_intersecting_pairs(F.faces(), glb.frames[k])) added += !allowed.count(p);
+    CHECK(added == 0);
+  }
+}
+
