@@ -259,16 +259,18 @@ struct SyntheticRun {
   test::RunResult r;
   std::string out;
 };
+SyntheticRun run_synthetic(bool shocks) {
+  SyntheticRun x;
+  SyntheticOptions o;
+  o.frames = kFrames;
+  if (shocks) o.hole_frame = kHoleFrame, o.missing_frame = kMissingFrame;
+  x.s = make_synthetic(o);
+  x.out = x.s.dir + "/out";
+  x.r = run_mimic(x.s.args + " --obj --fps 25 -o " + x.out);
+  return x;
+}
 const SyntheticRun& synthetic_run() {
-  static const SyntheticRun run = [] {
-    SyntheticRun x;
-    SyntheticOptions o;
-    o.frames = kFrames, o.hole_frame = kHoleFrame, o.missing_frame = kMissingFrame;
-    x.s = make_synthetic(o);
-    x.out = x.s.dir + "/out";
-    x.r = run_mimic(x.s.args + " --obj --fps 25 -o " + x.out);
-    return x;
-  }();
+  static const SyntheticRun run = run_synthetic(true);
   return run;
 }
 
@@ -341,11 +343,24 @@ TEST_CASE("sequence: a synthetic performance through a moving head is recovered 
     if (k >= 8 && k <= 13) CHECK(moving[k] < 0.6 * nothing[k]);
   }
   // The hole and the lost base points are one-frame shocks: the face must not jump on them.
-  // Measured: each within 2 % of its neighbours' mean.
-  for (int k : {kHoleFrame, kMissingFrame}) {
+  // Against the same performance without them, the mean gap on the moving vertices from the
+  // hole on. Measured: at most 0.024 mm (at the lost base points). Pulling a lost base point
+  // to its neutral place instead of holding it makes 0.44 mm.
+  const SyntheticRun clean = run_synthetic(false);
+  REQUIRE(clean.r.code == 0);
+  for (int k = kHoleFrame; k < kFrames; ++k) {
     CAPTURE(k);
-    CHECK(moving[k] < 1.2 * 0.5 * (moving[k - 1] + moving[k + 1]));
+    const Points gap = read_mesh(frame_obj(run.out, k)).positions() - read_mesh(frame_obj(clean.out, k)).positions();
+    const Eigen::VectorXd truth = run.s.offsets[k].rowwise().norm(), g = gap.rowwise().norm();
+    double sum = 0;
+    for (int v = 0; v < P.rows(); ++v)
+      if (truth[v] > 0.001) sum += g[v];
+    if (n_moving[k] > 0) CHECK(sum / n_moving[k] < 0.0001);
   }
+  // The hole is there: about 80 pixels fewer than in the same frame without it.
+  const nlohmann::json clean_report = nlohmann::json::parse(test::read_file(clean.out + "/sequence.json"));
+  CHECK(report["frames"][kHoleFrame]["target_points"].get<int>() <
+        clean_report["frames"][kHoleFrame]["target_points"].get<int>() - 60);
 
   // The frame with base points missing names them, and no other frame misses any.
   const Face& f = run.s.face;
