@@ -104,6 +104,14 @@ Command add_sequence(CLI::App& app, Globals& g) {
     seq.frames = list_frames(st->frames, ".png");
     seq.base_frames = list_frames(st->base_frames, ".txt");
     if (fs::exists(st->out) && !fs::is_directory(st->out)) input_error(st->out, "exists and is not a folder");
+    // A run that fails or is cancelled leaves nothing, not even the output folder it made.
+    struct RemoveIfEmpty {
+      std::string dir;
+      ~RemoveIfEmpty() {
+        std::error_code ec;
+        if (!dir.empty() && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+      }
+    } made{fs::exists(st->out) ? std::string() : st->out};
 
     SequenceTracker tracker(g.registry, seq);
     const int n = tracker.frames();

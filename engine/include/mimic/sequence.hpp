@@ -32,8 +32,8 @@ struct OneEuro {
 };
 
 // The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
-// the unpaired vertices held (laplacian unmatched=hold) so that one factorisation serves every
-// iteration of every frame.
+// the unpaired vertices held toward R0 (laplacian unmatched=rest) so that one factorisation
+// serves every iteration of every frame and nothing drifts from frame to frame.
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
