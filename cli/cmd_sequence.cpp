@@ -24,10 +24,10 @@ class FrameProgress {
   void frame(const FrameReport& r, int done, double ms_elapsed) {
     const double fps = 1000.0 * done / std::max(ms_elapsed, 1e-9);
     if (g_.verbose && !g_.quiet)
-      std::fprintf(stderr, "frame %d/%d  %d points  base %zu used, %zu missing%s  pairs %d  kept %d  untangled %d  "
+      std::fprintf(stderr, "frame %d/%d  %d points  base %zu used, %zu missing  pairs %d  kept %d  untangled %d  "
                    "held %d  (load %.0f, align %.0f, fit %.0f, transfer %.0f, write %.0f ms)\n",
                    r.index, frames_, r.target_points, r.base_used.size(), r.base_missing.size(),
-                   r.pose_reset ? "  pose reset" : "", r.pairs_found, r.pairs_kept, r.untangled, r.held_back,
+                   r.pairs_found, r.pairs_kept, r.untangled, r.held_back,
                    r.ms_load, r.ms_align, r.ms_fit, r.ms_transfer, r.ms_write);
     if (!tty_) return;
     const int width = 30, fill = width * done / frames_;
@@ -79,7 +79,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--frame-icp", st->seq.icp, "ICP rounds per frame aligning it onto the neutral view")
       ->check(kNonNegative)->capture_default_str();
-  cmd->add_option("--neutral-icp", job.neutral_icp, "ICP rounds for the first frame and after a pose reset")
+  cmd->add_option("--neutral-icp", job.neutral_icp, "ICP rounds for the first frame")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--smooth-cutoff", st->seq.min_cutoff, "temporal filter (head pose, base points, result): cut-off at rest, Hz")
       ->check(CLI::PositiveNumber)->capture_default_str();

@@ -113,9 +113,10 @@ struct SequenceTracker::State {
   Inputs neutral;  // F, the neutral view T0 and its base points, in F's frame
   Points R0, R1;   // the neutral fit; the last frame's fit
   Mesh rest;       // F at R0: the rest shape every frame's fit deforms
-  // R0 as a surface to align frames onto: B's neutral face, smooth. The neutral view itself has
-  // the camera's noise in its normals (on the shared noisy depth, grid normals are mostly
-  // noise), and point-to-plane ICP onto noisy planes lands 0.5-1 mm off; onto R0 it does not.
+  // The neutral view as the surface frames are aligned onto, with normals re-estimated over
+  // 40 neighbours: its pixel-grid normals carry the camera's noise, and point-to-plane ICP onto
+  // noisy planes is biased. (R0 is smooth but covers only the face, which the expression moves:
+  // aligning onto it measured worse once the expression starts.)
   Target surface;
   std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
   std::unique_ptr<Scheduler> frame_fit;
@@ -181,7 +182,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.rest = F.at_rest(s.R0);
   s.surface.points = s.neutral.T.points;
   s.surface.on_border = s.neutral.T.on_border;
-  s.surface.estimate_normals(getenv("MIMIC_K") ? atoi(getenv("MIMIC_K")) : 40, s.neutral.alignment.transform.translation);
+  s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
   s.transfer->precompute(F);
   s.allowed = self_intersecting_pairs(F.faces(), F.positions());
   const Points P = F.positions();
@@ -208,14 +209,6 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.ms_neutral = ms_since(t0);
 }
 
-namespace {
-// The base points' rms distance between `a` (mapped by `S`) and `b`, over `ids`.
-double base_rms(const Similarity& S, const Points& a, const Points& b, const std::vector<int>& ids) {
-  double sq = 0;
-  for (int l : ids) sq += (S.apply(a.row(l).transpose()) - Vec3(b.row(l).transpose())).squaredNorm();
-  return ids.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(ids.size()));
-}
-}  // namespace
 
 Points SequenceTracker::track(int i, FrameReport& r) {
   State& s = *s_;
@@ -258,7 +251,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   // the head (a static background would hold the head where the camera is). Six parameters
   // need no more, and each round costs a nearest-point query per point.
   auto refine = [&](const Similarity& start, int rounds) {
-    const int every = std::max(1, T.size() / (getenv("MIMIC_ICP_N") ? atoi(getenv("MIMIC_ICP_N")) : 4000));
+    const int every = std::max(1, T.size() / 4000);
     std::vector<Vec3> near;
     for (int j = 0; j < T.size(); j += every) {
       const Vec3 x = start.apply(T.points.row(j).transpose());
@@ -266,26 +259,15 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     }
     Points X(near.size(), 3);
     for (size_t k = 0; k < near.size(); ++k) X.row(k) = near[k].transpose();
-    return compose(start, icp_point_to_plane(X, getenv("MIMIC_ICP_CLOUD") ? s.neutral.T : s.surface, rounds));
+    return compose(start, icp_point_to_plane(X, s.surface, rounds));
   };
   const bool have_base = ids.size() >= 3;
-  Similarity pose;
-  if (!s.tracking) {
-    pose = refine(have_base ? from_base_points() : s.pose, std::max(opt_.icp, opt_.job.neutral_icp));
-  } else {
-    pose = refine(!getenv("MIMIC_POSE_PREV") && have_base ? from_base_points() : s.pose, opt_.icp);
-    // A one-frame shock (a bad fit of the pose, a jump) shows as base points far from where
-    // the pose puts them, beyond what the base points' own least-squares fit leaves.
-    if (have_base) {
-      const Similarity bp = from_base_points();
-      const double tracked = base_rms(pose, b.target, s.neutral.base.target, ids);
-      const double own = base_rms(bp, b.target, s.neutral.base.target, ids);
-      if (tracked > own + 2.0 * s.edge) {
-        pose = refine(bp, std::max(opt_.icp, opt_.job.neutral_icp));
-        r.pose_reset = true;
-      }
-    }
-  }
+  // From the base points, not from the last pose: trimmed ICP settles near where it starts, so
+  // a chain of frames each started from the last drifts behind a moving head (measured against
+  // B's true poses: 0.5-1 mm more per frame). The base points carry no such memory, and the
+  // filter below smooths their noise. The first frame gets the neutral's ICP rounds.
+  Similarity pose = refine(have_base ? from_base_points() : s.pose,
+                           s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp));
   {
     const Similarity to_camera = pose.inverse();
     Points seen(4, 3);
@@ -299,7 +281,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   r.alignment.method = "rigid onto the neutral view: point-to-plane ICP from the last pose";
   r.alignment.transform = pose;
   r.alignment.pairs = static_cast<int>(ids.size());
-  r.alignment.rms_after = have_base ? base_rms(pose, b.target, s.neutral.base.target, ids) : 0.0;
+  r.alignment.rms_after = have_base ? residual_rms(pose, b.target(ids, Eigen::all), s.neutral.base.target(ids, Eigen::all)) : 0.0;
 
   // ---- base points in F's frame, filtered over time; a missing one holds its place ----
   BasePoints bf = b;
@@ -362,20 +344,20 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};
   json list = json::array();
   double load = 0, align = 0, fit = 0, transfer = 0, write = 0;
-  int resets = 0, missing = 0;
+  int missing = 0;
   for (const FrameReport& f : frames) {
     list.push_back({{"frame", f.index}, {"depth", f.depth}, {"base_points", f.base_points},
-                    {"alignment", alignment_json(f.alignment)}, {"pose_reset", f.pose_reset},
+                    {"alignment", alignment_json(f.alignment)},
                     {"base_used", f.base_used.size()}, {"base_missing", f.base_missing},
                     {"target_points", f.target_points}, {"pairs_found", f.pairs_found}, {"pairs_kept", f.pairs_kept},
                     {"untangled", f.untangled}, {"held_back", f.held_back},
                     {"ms", {{"load", f.ms_load}, {"align", f.ms_align}, {"fit", f.ms_fit},
                             {"transfer", f.ms_transfer}, {"write", f.ms_write}}}});
     load += f.ms_load, align += f.ms_align, fit += f.ms_fit, transfer += f.ms_transfer, write += f.ms_write;
-    resets += f.pose_reset, missing += static_cast<int>(f.base_missing.size());
+    missing += static_cast<int>(f.base_missing.size());
   }
   j["frames"] = list;
-  j["totals"] = {{"frames", frames.size()}, {"pose_resets", resets}, {"base_points_missing", missing},
+  j["totals"] = {{"frames", frames.size()}, {"base_points_missing", missing},
                  {"frames_per_second", frames.empty() ? 0.0 : 1000.0 * frames.size() / ms_total},
                  {"ms", {{"neutral", tracker.ms_neutral()}, {"load", load}, {"align", align}, {"fit", fit},
                          {"transfer", transfer}, {"write", write}, {"total", ms_total}}}};

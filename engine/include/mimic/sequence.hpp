@@ -1,7 +1,8 @@
 #pragma once
 // Depth videos: B performs in front of a depth camera, and A's mesh performs the same, frame
 // by frame. What does not change is computed once (F's factorisations, the neutral fit R0, the
-// neutral view's kd-tree); each frame starts from the previous frame's fit and head pose.
+// neutral view's kd-tree); each frame's fit starts from the previous frame's, its head pose
+// from its own base points, and the pose, base points and result are filtered over time.
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,7 +72,6 @@ struct FrameReport {
   int index = 0;
   std::string depth, base_points;
   AlignmentReport alignment;  // camera -> F, through the neutral view
-  bool pose_reset = false;    // the tracked pose disagreed with the base points; re-found from them
   std::vector<int> base_used, base_missing;
   int target_points = 0, pairs_found = 0, pairs_kept = 0;
   int untangled = 0, held_back = 0;  // vertices untangle moved, and the guard then held back
