@@ -536,10 +536,9 @@ std::vector<std::pair<int, int>> self_intersecting_pairs(const Triangles& faces,
   });
 }
 
-std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangles& faces, const Points& positions,
-                                                                   const std::vector<int>& subset) {
-  check_faces(faces, positions);
-  const int n = static_cast<int>(faces.rows());
+namespace {
+// 1 for the triangles in `subset` (ids into n triangles); std::invalid_argument on an id out of range.
+std::vector<char> subset_mask(const std::vector<int>& subset, int n) {
   std::vector<char> in_subset(n, 0);
   for (int f : subset) {
     if (f < 0 || f >= n)
@@ -547,6 +546,15 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangl
                                   " triangles)");
     in_subset[f] = 1;
   }
+  return in_subset;
+}
+}  // namespace
+
+std::vector<std::pair<int, int>> self_intersecting_pairs_involving(const Triangles& faces, const Points& positions,
+                                                                   const std::vector<int>& subset) {
+  check_faces(faces, positions);
+  const int n = static_cast<int>(faces.rows());
+  const std::vector<char> in_subset = subset_mask(subset, n);
   const std::vector<Box> boxes = triangle_boxes(faces, positions);
   std::vector<int> inside, outside;
   std::vector<Box> inside_boxes;
@@ -608,13 +616,7 @@ std::vector<std::pair<int, int>> TriangleTree::pairs_involving(const Points& pos
   const Triangles& faces = impl_->faces;
   check_faces(faces, positions);
   const int n = static_cast<int>(faces.rows());
-  std::vector<char> in_subset(n, 0);
-  for (int f : subset) {
-    if (f < 0 || f >= n)
-      throw std::invalid_argument("triangle id " + std::to_string(f) + " out of range (" + std::to_string(n) +
-                                  " triangles)");
-    in_subset[f] = 1;
-  }
+  const std::vector<char> in_subset = subset_mask(subset, n);
   std::vector<int> inside;
   for (int f = 0; f < n; ++f)
     if (in_subset[f]) inside.push_back(f);
