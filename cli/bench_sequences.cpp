@@ -29,24 +29,6 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-std::vector<std::string> find_sequences(const std::vector<std::string>& dirs) {
-  std::vector<std::string> out;
-  for (const auto& d : dirs) {
-    if (fs::exists(fs::path(d) / "sequence.json") && fs::exists(fs::path(d) / "A_neutral.obj")) {
-      out.push_back(d);
-      continue;
-    }
-    if (!fs::is_directory(d)) input_error(d, "not a sequence folder (no sequence.json and A_neutral.obj) nor a folder of them");
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(d))
-      if (fs::exists(e.path() / "sequence.json") && fs::exists(e.path() / "A_neutral.obj")) found.push_back(e.path().string());
-    if (found.empty()) input_error(d, "holds no sequence folders");
-    std::sort(found.begin(), found.end());
-    out.insert(out.end(), found.begin(), found.end());
-  }
-  return out;
-}
-
 std::vector<std::string> split_args(const std::string& s) {
   std::istringstream in(s);
   std::vector<std::string> out;
@@ -136,7 +118,7 @@ std::string error_plot_svg(const std::string& title, const std::vector<double>& 
 }  // namespace
 
 int bench_sequences(const Globals& g, const SequenceBench& opt) {
-  const std::vector<std::string> dirs = find_sequences(opt.dirs);
+  const std::vector<std::string> dirs = find_folders(opt.dirs, {"sequence.json", "A_neutral.obj"}, "sequence");
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   const fs::path work = opt.keep.empty() ? fs::temp_directory_path() / ("mimic-bench-seq-" + std::to_string(getpid()))
                                          : fs::path(opt.keep);

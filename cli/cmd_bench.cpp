@@ -38,25 +38,31 @@ struct Row {
   double wall_ms = 0, peak_mb = 0;
 };
 
-std::vector<std::string> find_cases(const std::vector<std::string>& dirs) {
-  std::vector<std::string> cases;
+}  // namespace
+
+std::vector<std::string> find_folders(const std::vector<std::string>& dirs, const std::vector<std::string>& markers,
+                                      const std::string& what) {
+  auto is_one = [&](const fs::path& d) {
+    return std::all_of(markers.begin(), markers.end(), [&](const std::string& m) { return fs::exists(d / m); });
+  };
+  std::string needs;
+  for (const auto& m : markers) needs += (needs.empty() ? "" : " and ") + m;
+  std::vector<std::string> out;
   for (const auto& d : dirs) {
-    if (fs::exists(fs::path(d) / "A_neutral.obj")) {
-      cases.push_back(d);
+    if (is_one(d)) {
+      out.push_back(d);
       continue;
     }
-    if (!fs::is_directory(d)) input_error(d, "not a case folder (no A_neutral.obj) nor a folder of cases");
+    if (!fs::is_directory(d)) input_error(d, "not a " + what + " folder (no " + needs + ") nor a folder of them");
     std::vector<std::string> found;
     for (const auto& e : fs::directory_iterator(d))
-      if (fs::exists(e.path() / "A_neutral.obj")) found.push_back(e.path().string());
-    if (found.empty()) input_error(d, "holds no case folders (none has an A_neutral.obj)");
+      if (is_one(e.path())) found.push_back(e.path().string());
+    if (found.empty()) input_error(d, "holds no " + what + " folders (none has " + needs + ")");
     std::sort(found.begin(), found.end());
-    cases.insert(cases.end(), found.begin(), found.end());
+    out.insert(out.end(), found.begin(), found.end());
   }
-  return cases;
+  return out;
 }
-
-}  // namespace
 
 int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb) {
   std::vector<char*> argv;
@@ -138,7 +144,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     for (const auto& p : st->pipelines) make_pipeline(g.registry, PipelineSpec::parse(p));  // fail early
     for (const auto& t : st->transfers)
       if (t != "fit") g.registry.transfer.create(StrategySpec::parse(t));
-    const std::vector<std::string> cases = find_cases(st->cases);
+    const std::vector<std::string> cases = find_folders(st->cases, {"A_neutral.obj"}, "case");
     const std::string self = fs::read_symlink("/proc/self/exe").string();
     const fs::path work = st->keep.empty() ? fs::temp_directory_path() / ("mimic-bench-" + std::to_string(getpid()))
                                            : fs::path(st->keep);

@@ -42,6 +42,11 @@ inline const CLI::Validator kNonNegative(
     },
     "NONNEGATIVE");
 
+// Each of `dirs` that holds every file in `markers`, else the sorted subfolders that do (the
+// shared data's layout: a folder of cases). InputError names a folder that is neither.
+std::vector<std::string> find_folders(const std::vector<std::string>& dirs, const std::vector<std::string>& markers,
+                                      const std::string& what);
+
 // Runs argv as a child with stderr to `log`; returns its exit code, fills its wall time and peak memory.
 int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb);
 

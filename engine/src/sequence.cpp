@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 
 #include "mimic/error.hpp"
 #include "mimic/metrics.hpp"
@@ -136,6 +135,7 @@ struct SequenceTracker::State {
   std::vector<OneEuro> out_filter;  // per vertex of the result, on its offset from F
   std::vector<double> unseen;     // seconds since each base point was last seen
   BasePoints ref_side;            // F's base points, with no target side
+  Points P0;                      // F's positions
   double ms_neutral = 0;
 };
 
@@ -184,16 +184,21 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.surface.on_border = s.neutral.T.on_border;
   s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
   s.transfer->precompute(F);
-  s.allowed = self_intersecting_pairs(F.faces(), F.positions());
-  const Points P = F.positions();
+  const Points& P = s.P0 = F.positions();
+  s.allowed = self_intersecting_pairs(F.faces(), P);
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.edge = F.mean_edge_length();
   s.pose = s.neutral.alignment.transform;
   s.ref_side = s.neutral.base;
   s.ref_side.target.setConstant(std::numeric_limits<double>::quiet_NaN());
-  s.filter.resize(s.ref_side.size());
-  for (OneEuro& f : s.filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
+  // One setting for every temporal filter: the pose's, the base points' and the result's.
+  const auto filters = [&](size_t n) {
+    OneEuro f;
+    f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
+    return std::vector<OneEuro>(n, f);
+  };
+  s.filter = filters(s.ref_side.size());
   s.unseen.assign(s.ref_side.size(), 0.0);
   const Vec3 lo = P.colwise().minCoeff().transpose(), hi = P.colwise().maxCoeff().transpose();
   s.anchors.resize(4, 3);
@@ -202,13 +207,10 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
     if (k > 0) a[k - 1] += 0.5 * (hi - lo)[k - 1];
     s.anchors.row(k) = a.transpose();
   }
-  s.out_filter.resize(F.n_vertices());
-  for (OneEuro& f : s.out_filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
-  s.pose_filter.resize(4);
-  for (OneEuro& f : s.pose_filter) f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
+  s.out_filter = filters(F.n_vertices());
+  s.pose_filter = filters(4);
   s.ms_neutral = ms_since(t0);
 }
-
 
 Points SequenceTracker::track(int i, FrameReport& r) {
   State& s = *s_;
@@ -278,7 +280,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   s.pose = pose;
   s.tracking = true;
   T.transform(pose.scale, pose.rotation, pose.translation);
-  r.alignment.method = "rigid onto the neutral view: point-to-plane ICP from the last pose";
+  r.alignment.method = "rigid onto the neutral view: base points, point-to-plane ICP, filtered over time";
   r.alignment.transform = pose;
   r.alignment.pairs = static_cast<int>(ids.size());
   r.alignment.rms_after = have_base ? residual_rms(pose, b.target(ids, Eigen::all), s.neutral.base.target(ids, Eigen::all)) : 0.0;
@@ -313,15 +315,12 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   // Over time, each vertex's offset from F (what the performance moves) is filtered as the base
   // points are: depth noise is fresh in every frame, and the fit would pass it on as jitter.
   // Before the guard, so that what the guard lets through is what is written.
-  {
-    const Points P0 = F.positions();
-    for (int v = 0; v < F.n_vertices(); ++v)
-      out.row(v) = P0.row(v) + s.out_filter[v](Vec3((out.row(v) - P0.row(v)).transpose()), dt).transpose();
-  }
+  for (int v = 0; v < F.n_vertices(); ++v)
+    out.row(v) = s.P0.row(v) + s.out_filter[v](Vec3((out.row(v) - s.P0.row(v)).transpose()), dt).transpose();
   if (opt_.job.schedule.guard) {
     int left = 0;
     out = untangle(F, out, 100, &r.untangled, &left, &s.allowed);
-    if (left > 0) out = guard_toward(F, F.positions(), out, 0, false, &r.held_back);
+    if (left > 0) out = guard_toward(F, s.P0, out, 0, false, &r.held_back);
   }
   r.ms_transfer = ms_since(t0);
   return out;
@@ -338,7 +337,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["pipeline"] = job.pipeline.str();
   j["transfer"] = job.transfer.str();
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
-                    {"base_filter", {{"min_cutoff_hz", opt.min_cutoff}, {"beta", opt.beta}}}};
+                    {"temporal_filter", {{"min_cutoff_hz", opt.min_cutoff}, {"beta", opt.beta}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};
