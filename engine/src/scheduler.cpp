@@ -141,13 +141,15 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
   const Triangles faces = F.faces();
   const Points P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
-  const auto allowed = given ? *given : self_intersecting_pairs(faces, P);
+  // One broad phase for F's test, X's and every round's, refitted to each (as the guard's is).
+  TriangleTree tree(faces, P);
+  const std::vector<std::pair<int, int>> allowed = given ? *given : tree.pairs(P);
   std::vector<std::vector<int>> vface(n);
   for (int f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) vface[faces(f, c)].push_back(f);
   Points X = to;  // only the rows untangle moves change, so the rest stay exactly as given
   std::vector<std::pair<int, int>> crossing;  // pairs crossing in X and not in F
-  for (const auto& pr : self_intersecting_pairs(faces, X))
+  for (const auto& pr : tree.pairs(X))
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
   std::vector<char> touched(n, 0);
   for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
@@ -172,7 +174,7 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
       for (int f : vface[v])
         if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);
     }
-    update_crossings(crossing, changed_mark, self_intersecting_pairs_involving(faces, X, changed), allowed);
+    update_crossings(crossing, changed_mark, tree.pairs_involving(X, changed), allowed);
   }
   if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
   if (crossing_left) *crossing_left = static_cast<int>(crossing.size());
