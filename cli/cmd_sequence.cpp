@@ -81,11 +81,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--neutral-icp", job.neutral_icp, "ICP rounds for the first frame")
       ->check(kNonNegative)->capture_default_str();
-  cmd->add_option("--smooth-cutoff", st->seq.min_cutoff, "temporal filter (head pose, base points, result): cut-off at rest, Hz")
+  cmd->add_option("--smooth-cutoff", st->seq.cutoff,
+                  "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--smooth-beta", st->seq.beta,
-                  "temporal filter: Hz added per mean edge of F per second of speed (0: a fixed cut-off)")
-      ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
       ->capture_default_str();
   add_schedule_options(*cmd, job.schedule);

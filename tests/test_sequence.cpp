@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -458,48 +459,45 @@ TEST_CASE("sequence: list_frames expands a pattern, a folder sorted by name, and
   }
 }
 
-namespace {
-// Mean |y(t+1) - y(t)| over a stream of points.
-double variation(const std::vector<Vec3>& y) {
-  double sum = 0;
-  for (size_t t = 1; t < y.size(); ++t) sum += (y[t] - y[t - 1]).norm();
-  return sum / static_cast<double>(y.size() - 1);
-}
-}  // namespace
-
-TEST_CASE("sequence: the temporal filter passes a constant, calms noise and follows a step") {
-  const double dt = 1.0 / 30;
-  auto filter = [] {
-    OneEuro f;
-    f.min_cutoff = 1.0, f.beta = 1.0;  // the tracker's defaults, with the step below for its mean edge
-    return f;
+TEST_CASE("sequence: the low-pass over time keeps a constant and speech, calms noise, and does not lag") {
+  const double fps = 30;
+  const std::vector<double> h = low_pass_taps(4.0, fps);
+  const int m = static_cast<int>(h.size() / 2);
+  CHECK(m == 6);
+  // Filtered at frame t, with the signal as the tracker sees it (centred taps).
+  auto at = [&](const std::function<double(int)>& x, int t) {
+    double y = 0;
+    for (int k = -m; k <= m; ++k) y += h[m + k] * x(t + k);
+    return y;
   };
-  SUBCASE("a constant comes through unchanged") {
-    OneEuro f = filter();
-    const Vec3 c(0.3, -1.2, 7.5);
-    for (int t = 0; t < 60; ++t) CHECK(f(c, dt) == c);
+  CHECK(at([](int) { return 2.5; }, 0) == doctest::Approx(2.5).epsilon(1e-12));
+  // A 2.5 Hz jaw oscillation comes through nearly whole and on time (a causal filter of the
+  // same calm would delay it by a few frames); 10 Hz flicker does not.
+  auto sine = [&](double hz) { return [=](int t) { return std::sin(2 * M_PI * hz * t / fps); }; };
+  double peak = 0, peak_fast = 0, off = 0;
+  for (int t = 0; t < 60; ++t) {
+    peak = std::max(peak, at(sine(2.5), t));
+    peak_fast = std::max(peak_fast, std::abs(at(sine(10), t)));
   }
-  SUBCASE("per-frame noise on a constant is calmed, and a step is followed within a few frames") {
-    std::mt19937 rng(11);
-    std::normal_distribution<double> noise(0.0, 0.01);
-    OneEuro f = filter();
-    std::vector<Vec3> raw, out;
-    const Vec3 c(0.5, 0.5, 0.5), step(1.0, 0, 0);
-    for (int t = 0; t < 150; ++t) {
-      raw.push_back(c + Vec3(noise(rng), noise(rng), noise(rng)));
-      out.push_back(f(raw.back(), dt));
-    }
-    const double calm = variation(out) / variation(raw);
-    MESSAGE("frame-to-frame variation, filtered over raw: " << calm);
-    CHECK(calm < 0.3);
-    // A step of 100 times the noise, as a fast expression against depth noise. Measured: 4
-    // frames to within 5 % of it (with beta = 0, 16).
-    int frames = 0;
-    for (; frames < 60; ++frames)
-      if ((f(c + step + Vec3(noise(rng), noise(rng), noise(rng)), dt) - (c + step)).norm() < 0.05) break;
-    MESSAGE("frames to reach 95 % of a step: " << frames + 1);
-    CHECK(frames + 1 <= 10);
+  for (int t = 0; t < 60; ++t) off = std::max(off, std::abs(at(sine(2.5), t) - peak * sine(2.5)(t)));
+  MESSAGE("gain at 2.5 Hz " << peak << ", at 10 Hz " << peak_fast << "; off the unfiltered shape " << off);
+  CHECK(peak > 0.75);
+  CHECK(off < 0.02);  // in phase: one frame late would be 0.5 off
+  CHECK(peak_fast < 0.05);
+  // Fresh noise per frame: the second difference (the jitter measure) shrinks many times.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> raw(300);
+  for (double& v : raw) v = noise(rng);
+  auto x = [&](int t) { return raw[std::clamp(t, 0, 299)]; };
+  double j_raw = 0, j_out = 0;
+  for (int t = 10; t < 290; ++t) {
+    j_raw += std::abs(x(t + 1) - 2 * x(t) + x(t - 1));
+    j_out += std::abs(at(x, t + 1) - 2 * at(x, t) + at(x, t - 1));
   }
+  MESSAGE("jitter of white noise, filtered over raw: " << j_out / j_raw);
+  CHECK(j_out / j_raw < 0.1);
+  CHECK_THROWS_AS(low_pass_taps(0, fps), InputError);
 }
 
 TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with no new self-intersection") {

@@ -203,12 +203,14 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
 }
 
 TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
-                              const Points* start) {
+                              const Points* start, const std::vector<double>* heights) {
   const int K = options_.iterations;
   const double D = resolve_radius(options_, F);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
   if (start && (start->rows() != F.n_vertices() || !start->allFinite()))
     throw std::logic_error("Scheduler::run: the start shape must be finite and have F's vertex count");
+  if (heights && static_cast<int>(heights->size()) != F.n_vertices())
+    throw std::logic_error("Scheduler::run: one height per vertex of F");
 
   Mesh R = F;
   if (start) R.set_positions(*start);
@@ -304,12 +306,14 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     std::vector<int> goal_n(R.n_vertices(), 0);
     for (size_t i = 0; i < pairs.size(); ++i)
       if (keep[i]) {
-        const Vec3 q = T.points.row(pairs[i].target).transpose();
+        const int v = pairs[i].vertex;
+        const Vec3 n = T.normals.row(pairs[i].target).transpose();
+        const Vec3 q = T.points.row(pairs[i].target).transpose() + (heights ? (*heights)[v] : 0.0) * n;
         if (options_.pull == "plane") {  // the foot of p on q's tangent plane: no sliding along it
-          const Vec3 p = P.row(pairs[i].vertex).transpose(), n = T.normals.row(pairs[i].target).transpose();
-          goal_sum[pairs[i].vertex] += p + (q - p).dot(n) * n;
+          const Vec3 p = P.row(v).transpose();
+          goal_sum[v] += p + (q - p).dot(n) * n;
         } else {
-          goal_sum[pairs[i].vertex] += q;
+          goal_sum[v] += q;
         }
         ++goal_n[pairs[i].vertex];
         ++rep.pairs_kept;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 
@@ -91,21 +92,38 @@ std::vector<std::string> list_frames(const std::string& spec, const std::string&
   return out;
 }
 
-Vec3 OneEuro::operator()(const Vec3& raw, double dt) {
-  auto alpha = [dt](double cutoff) {
-    const double tau = 1.0 / (2.0 * M_PI * cutoff);
-    return 1.0 / (1.0 + tau / dt);
-  };
-  if (!started) {
-    started = true;
-    x = raw;
-    dx.setZero();
-    return x;
+std::vector<double> low_pass_taps(double cutoff_hz, double fps) {
+  if (!(cutoff_hz > 0) || !(fps > 0)) throw InputError("the temporal low-pass needs a positive cut-off and frame rate");
+  const int m = static_cast<int>(std::ceil(0.8 * fps / cutoff_hz - 1e-9));
+  std::vector<double> h(2 * m + 1);
+  double sum = 0;
+  for (int k = -m; k <= m; ++k) {
+    const double x = 2.0 * cutoff_hz / fps * k;  // the sinc's argument, in half periods of the cut-off
+    const double sinc = k == 0 ? 1.0 : std::sin(M_PI * x) / (M_PI * x);
+    const double hamming = m == 0 ? 1.0 : 0.54 + 0.46 * std::cos(M_PI * k / m);
+    sum += h[m + k] = sinc * hamming;
   }
-  const Vec3 speed = (raw - x) / dt;
-  dx += alpha(d_cutoff) * (speed - dx);
-  x += alpha(min_cutoff + beta * dx.norm()) * (raw - x);
-  return x;
+  for (double& v : h) v /= sum;
+  return h;
+}
+
+// Each row of `P`'s height above `T`'s surface: the mean over T's points within `radius` (at
+// most 16, the nearest) of the distance along their normals; 0 where none is that near. A
+// mean, since the neutral view's depth noise would otherwise stay in every frame.
+static std::vector<double> heights_above(const Points& P, const Target& T, double radius) {
+  std::vector<double> h(P.rows(), 0.0);
+  std::vector<int> ids;
+  std::vector<double> d;
+  for (int v = 0; v < P.rows(); ++v) {
+    const Vec3 p = P.row(v).transpose();
+    T.index().knn(p, 16, ids, d);
+    double sum = 0;
+    int n = 0;
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (d[k] <= radius) sum += (p - T.points.row(ids[k]).transpose()).dot(T.normals.row(ids[k]).transpose()), ++n;
+    if (n) h[v] = sum / n;
+  }
+  return h;
 }
 
 struct SequenceTracker::State {
@@ -121,21 +139,21 @@ struct SequenceTracker::State {
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
   PointIndex head;  // F's vertices: which target points are on or near the head
-  double reach = 0, edge = 0;
+  double reach = 0;
   Similarity pose;  // camera -> F, the last frame's
   bool tracking = false;
   int next = 0;                   // the frame track() expects
-  std::vector<OneEuro> filter;    // per base point, in F's frame
-  // The head pose is filtered through where it puts a few head-fixed points in the camera:
-  // F's centre and one point out along each axis, each point filtered on its own, the pose
-  // fitted back to them. (A head moves smoothly; fresh depth noise makes each frame's ICP
-  // pose shake by about half a millimetre, which would shake the whole face.)
-  Points anchors;
-  std::vector<OneEuro> pose_filter;
-  std::vector<OneEuro> out_filter;  // per vertex of the result, on its offset from F
-  std::vector<double> unseen;     // seconds since each base point was last seen
+  int fitted = 0;                 // frames fitted so far
+  Points last_seen;               // each base point where last seen, F's frame (NaN: not yet)
+  std::vector<double> taps;       // the low-pass over time, 2m + 1
+  // The fitted frames the low-pass still needs (from frame `first` on): each one's result as
+  // offsets from F, before the guard, and its report.
+  std::deque<Points> offsets;
+  std::deque<FrameReport> reports;
+  int first = 0;
   BasePoints ref_side;            // F's base points, with no target side
   Points P0;                      // F's positions
+  std::vector<double> heights;    // per vertex of R0, its height above the neutral view
   double ms_neutral = 0;
 };
 
@@ -180,6 +198,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
+  s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F));
   s.surface.points = s.neutral.T.points;
   s.surface.on_border = s.neutral.T.on_border;
   s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
@@ -188,36 +207,54 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.allowed = self_intersecting_pairs(F.faces(), P);
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
-  s.edge = F.mean_edge_length();
   s.pose = s.neutral.alignment.transform;
   s.ref_side = s.neutral.base;
   s.ref_side.target.setConstant(std::numeric_limits<double>::quiet_NaN());
-  // One setting for every temporal filter: the pose's, the base points' and the result's.
-  const auto filters = [&](size_t n) {
-    OneEuro f;
-    f.min_cutoff = opt_.min_cutoff, f.beta = opt_.beta / s.edge;
-    return std::vector<OneEuro>(n, f);
-  };
-  s.filter = filters(s.ref_side.size());
-  s.unseen.assign(s.ref_side.size(), 0.0);
-  const Vec3 lo = P.colwise().minCoeff().transpose(), hi = P.colwise().maxCoeff().transpose();
-  s.anchors.resize(4, 3);
-  for (int k = 0; k < 4; ++k) {
-    Vec3 a = 0.5 * (lo + hi);
-    if (k > 0) a[k - 1] += 0.5 * (hi - lo)[k - 1];
-    s.anchors.row(k) = a.transpose();
-  }
-  s.out_filter = filters(F.n_vertices());
-  s.pose_filter = filters(4);
+  s.last_seen = Points::Constant(s.ref_side.size(), 3, std::numeric_limits<double>::quiet_NaN());
+  s.taps = low_pass_taps(opt_.cutoff, opt_.fps);
   s.ms_neutral = ms_since(t0);
 }
+
+int SequenceTracker::look_ahead() const { return static_cast<int>(s_->taps.size() / 2); }
 
 Points SequenceTracker::track(int i, FrameReport& r) {
   State& s = *s_;
   if (i != s.next) throw std::logic_error("SequenceTracker::track: frames must come in order");
   ++s.next;
+  const int m = look_ahead(), n = frames();
+  while (s.fitted < n && s.fitted <= i + m) {
+    s.reports.emplace_back();
+    s.offsets.push_back(fit_frame(s.fitted, s.reports.back()));
+    ++s.fitted;
+  }
   const Mesh& F = s.neutral.F;
-  const double dt = 1.0 / opt_.fps;
+  const auto t0 = Clock::now();
+  // Past the first and the last frame, the low-pass sees them repeated.
+  Points out = s.P0;
+  for (int k = -m; k <= m; ++k)
+    out += s.taps[m + k] * s.offsets[std::clamp(i + k, 0, n - 1) - s.first];
+  r = s.reports[i - s.first];
+  while (s.first < i + 1 - m) s.offsets.pop_front(), s.reports.pop_front(), ++s.first;
+  // After the low-pass, and on the float32 values A.glb stores, so that what the guard lets
+  // through is what is written: rounding can close a gap untangle left, so the rounded shape
+  // is checked again (a pass that finds nothing crossing ends it).
+  const auto stored = [](const Points& x) -> Points { return x.cast<float>().cast<double>(); };
+  out = stored(out);
+  for (int pass = 0; pass < 3 && opt_.job.schedule.guard; ++pass) {
+    int moved = 0, left = 0, held = 0;
+    Points x = untangle(F, out, 100, &moved, &left, &s.allowed);
+    if (moved == 0 && left == 0) break;
+    if (left > 0) x = guard_toward(F, s.P0, x, 0, false, &held);
+    r.untangled += moved, r.held_back += held;
+    out = stored(x);
+  }
+  r.ms_transfer += ms_since(t0);
+  return out;
+}
+
+Points SequenceTracker::fit_frame(int i, FrameReport& r) {
+  State& s = *s_;
+  const Mesh& F = s.neutral.F;
   r = FrameReport{};
   r.index = i;
   r.depth = opt_.frames[i];
@@ -270,40 +307,32 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   // filter below smooths their noise. The first frame gets the neutral's ICP rounds.
   Similarity pose = refine(have_base ? from_base_points() : s.pose,
                            s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp));
-  {
-    const Similarity to_camera = pose.inverse();
-    Points seen(4, 3);
-    for (int k = 0; k < 4; ++k)
-      seen.row(k) = s.pose_filter[k](to_camera.apply(s.anchors.row(k).transpose()), dt).transpose();
-    pose = umeyama(seen, s.anchors, false);
-  }
   s.pose = pose;
   s.tracking = true;
   T.transform(pose.scale, pose.rotation, pose.translation);
-  r.alignment.method = "rigid onto the neutral view: base points, point-to-plane ICP, filtered over time";
+  r.alignment.method = "rigid onto the neutral view: base points, then point-to-plane ICP";
   r.alignment.transform = pose;
   r.alignment.pairs = static_cast<int>(ids.size());
   r.alignment.rms_after = have_base ? residual_rms(pose, b.target(ids, Eigen::all), s.neutral.base.target(ids, Eigen::all)) : 0.0;
 
-  // ---- base points in F's frame, filtered over time; a missing one holds its place ----
+  // ---- base points in F's frame; a missing one holds where it was last seen ----
   BasePoints bf = b;
   for (int l = 0; l < b.size(); ++l) {
     if (b.ref_vertex[l] < 0) continue;  // a fixed anchor constrains nothing
-    s.unseen[l] += dt;
     if (b.usable(l)) {
-      bf.target.row(l) = s.filter[l](pose.apply(b.target.row(l).transpose()), s.unseen[l]).transpose();
-      s.unseen[l] = 0;
+      s.last_seen.row(l) = pose.apply(b.target.row(l).transpose()).transpose();
       r.base_used.push_back(l);
     } else {
-      bf.target.row(l) = s.filter[l].started ? s.filter[l].x : Vec3(s.R1.row(b.ref_vertex[l]).transpose());
+      if (!s.last_seen.row(l).allFinite()) s.last_seen.row(l) = s.R1.row(b.ref_vertex[l]);
       r.base_missing.push_back(l);
     }
+    bf.target.row(l) = s.last_seen.row(l);
   }
   r.ms_align = ms_since(t0);
 
   // ---- the fit, from the last frame's, deforming R0 ----
   t0 = Clock::now();
-  const TransferResult fit = s.frame_fit->run(s.rest, T, bf, nullptr, &s.R1);
+  const TransferResult fit = s.frame_fit->run(s.rest, T, bf, nullptr, &s.R1, &s.heights);
   s.R1 = fit.positions;
   if (!fit.iterations.empty()) r.pairs_found = fit.iterations.back().pairs_found, r.pairs_kept = fit.iterations.back().pairs_kept;
   r.ms_fit = ms_since(t0);
@@ -312,18 +341,8 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   t0 = Clock::now();
   Points out = s.transfer->apply(F, s.R0, s.R1);
   if (!out.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
-  // Over time, each vertex's offset from F (what the performance moves) is filtered as the base
-  // points are: depth noise is fresh in every frame, and the fit would pass it on as jitter.
-  // Before the guard, so that what the guard lets through is what is written.
-  for (int v = 0; v < F.n_vertices(); ++v)
-    out.row(v) = s.P0.row(v) + s.out_filter[v](Vec3((out.row(v) - s.P0.row(v)).transpose()), dt).transpose();
-  if (opt_.job.schedule.guard) {
-    int left = 0;
-    out = untangle(F, out, 100, &r.untangled, &left, &s.allowed);
-    if (left > 0) out = guard_toward(F, s.P0, out, 0, false, &r.held_back);
-  }
   r.ms_transfer = ms_since(t0);
-  return out;
+  return out - s.P0;
 }
 
 std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tracker,
@@ -337,7 +356,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["pipeline"] = job.pipeline.str();
   j["transfer"] = job.transfer.str();
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
-                    {"temporal_filter", {{"min_cutoff_hz", opt.min_cutoff}, {"beta", opt.beta}}}};
+                    {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};

@@ -85,28 +85,39 @@ class Laplacian final : public Deformation {
     const SpMat LtL = SpMat(L.transpose() * L) + 0.0 * I;
     system_.analyse(LtL);
     if (hold_) warm_.analyse(LtL);
+    warm_result_.resize(0, 3);
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
-               const IterationContext&) override {
+               const IterationContext& ctx) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
-    // The warm start of `hold` keeps only `stay` on the unpaired vertices; `rest` anchors them
-    // as in every iteration (so both share one factorisation).
-    const bool warm = hold_ && !to_rest_ && pairs.empty();
-    const SoftTerms soft = soft_terms(P, hold_ && !warm ? held(to_rest_ ? rest_ : P, pairs) : pairs, w_, base, wb_, stay_);
-    ShiftedCholesky& system = warm ? warm_ : system_;
-    system.factorize(soft.diag, "laplacian");
-    return system.solve(Ltdelta_ + soft.rhs);
+    if (hold_ && pairs.empty()) {
+      // The base points' warm start: only `stay` on the other vertices, toward where they are
+      // (hold) or toward F (rest, so that a video's frame does not remember the last one).
+      const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w_, base, wb_, stay_);
+      warm_.factorize(soft.diag, "laplacian");
+      Points out = warm_.solve(Ltdelta_ + soft.rhs);
+      if (to_rest_) warm_result_ = out;
+      return out;
+    }
+    // With rest, a vertex without a pair is held where the warm start put it (toward F when
+    // there was none): the base points' motion stays where the depth says nothing.
+    const Points& anchor = !to_rest_ ? P : warm_result_.rows() == P.rows() ? warm_result_ : rest_;
+    const SoftTerms soft = soft_terms(P, hold_ ? held(anchor, pairs) : pairs, w_, base, wb_, stay_);
+    if (ctx.k == ctx.K) warm_result_.resize(0, 3);  // the run ends: the next starts afresh
+    system_.factorize(soft.diag, "laplacian");
+    return system_.solve(Ltdelta_ + soft.rhs);
   }
 
  private:
   double w_, wb_, stay_;
   bool cotan_, hold_, to_rest_;
   Points rest_;  // F's positions
+  Points warm_result_;  // with rest, this run's warm start; empty when there was none
   Eigen::MatrixXd Ltdelta_;
   ShiftedCholesky system_;  // LᵀL + the soft terms' diagonal
-  ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold
+  ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold or rest
 
   // `pairs` (at most one per vertex, as the scheduler gives them) plus, for every vertex
   // without one, a constraint of the same weight toward its row of `P`.

@@ -102,9 +102,12 @@ class Scheduler {
   // positions are the rest shape the deformation keeps and the guard checks flips against; R
   // starts there, or at `start` (#V by 3, F's topology) when given, as when tracking a video
   // from the previous frame's fit. What depends on F alone (the deformation's precompute, F's
-  // own intersections) is computed once for a run of calls with the same F.
+  // own intersections) is computed once for a run of calls with the same F. `heights` (#V,
+  // world units), when given, is how far above T's surface, along T's normal, each vertex's
+  // pair pulls it: a video's frames aim at the neutral fit's own height above the neutral view,
+  // so that what a frame's fit changes is the expression, not the gap the neutral fit left.
   TransferResult run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer = nullptr,
-                     const Points* start = nullptr);
+                     const Points* start = nullptr, const std::vector<double>* heights = nullptr);
   const SchedulerOptions& options() const { return options_; }
 
  private:

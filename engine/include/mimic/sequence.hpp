@@ -1,8 +1,9 @@
 #pragma once
 // Depth videos: B performs in front of a depth camera, and A's mesh performs the same, frame
 // by frame. What does not change is computed once (F's factorisations, the neutral fit R0, the
-// neutral view's kd-tree); each frame's fit starts from the previous frame's, its head pose
-// from its own base points, and the pose, base points and result are filtered over time.
+// neutral view's kd-tree); each frame's head pose starts from its own base points, its fit
+// from the previous frame's, and the result is low-passed over time with a few frames of
+// look-ahead.
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,22 +20,17 @@ namespace mimic {
 // Never empty: no frame at all is an InputError naming `spec`.
 std::vector<std::string> list_frames(const std::string& spec, const std::string& ext);
 
-// Adaptive low-pass for a stream of 3D points (the One Euro filter, Casiez et al. 2012): the
-// cut-off frequency rises with the speed, so slow drift and per-frame noise are smoothed while
-// fast motion passes with little lag.
-struct OneEuro {
-  double min_cutoff = 1.5;  // Hz, the cut-off at rest
-  double beta = 0.0;        // Hz added per world unit per second of (filtered) speed
-  double d_cutoff = 1.0;    // Hz, for the speed estimate
-  bool started = false;
-  Vec3 x = Vec3::Zero(), dx = Vec3::Zero();
-  // The filtered value of `raw`, `dt` seconds after the last one.
-  Vec3 operator()(const Vec3& raw, double dt);
-};
+// The taps of a zero-phase low-pass over a video's frames: a Hamming-windowed sinc with its
+// cut-off at `cutoff_hz`, 2m + 1 of them, m = ceil(0.8 fps / cutoff_hz) (6 at 30 fps and 4 Hz),
+// summing to 1. Frame i's filtered value is Σ_k taps[m + k] x(i + k), k = -m..m: centred, so a
+// motion below the cut-off comes through on time instead of late, as through a causal filter;
+// the price is m frames of look-ahead.
+std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 
 // The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
-// the unpaired vertices held toward R0 (laplacian unmatched=rest) so that one factorisation
-// serves every iteration of every frame and nothing drifts from frame to frame.
+// laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
+// unpaired vertices are then held where that put them. Nothing depends on the last frame's fit,
+// so nothing drifts over a video, and one factorisation serves every iteration of every frame.
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
@@ -62,10 +58,10 @@ struct SequenceOptions {
   // from the previous frame's head pose.
   int iterations = 2;
   int icp = 8;
-  // Temporal filters (OneEuro: min_cutoff Hz, beta Hz per mean edge of F per second of speed)
-  // on the head pose, on the base points in F's frame (a missing one holds its filtered place)
-  // and on each vertex's offset from F in the result.
-  double min_cutoff = 1.0, beta = 1.0;
+  // The cut-off of the zero-phase low-pass (low_pass_taps) on each vertex's offset from F in
+  // the result, Hz. Depth and base-point noise are fresh in every frame, the performance's
+  // motion is slower: speech moves the jaw at 2-4 Hz.
+  double cutoff = 4.0;
 };
 
 struct FrameReport {
@@ -90,10 +86,15 @@ class SequenceTracker {
   double ms_neutral() const;      // loading and fitting the neutral view
   int frames() const { return static_cast<int>(opt_.frames.size()); }
 
-  // A with frame `i`'s expression (#V by 3, F's frame). Frames must come in order, each once.
+  // A with frame `i`'s expression (#V by 3, F's frame). Frames must come in order, each once;
+  // frame i is final once the low-pass's look-ahead has been fitted, so this reads and fits
+  // frames up to i + m first (a report's ms are its own frame's, whenever they were spent).
   Points track(int i, FrameReport& report);
+  int look_ahead() const;  // m, frames
 
  private:
+  // Frame i's fit and transfer: its offsets from F, before the low-pass and the guard.
+  Points fit_frame(int i, FrameReport& report);
   struct State;
   SequenceOptions opt_;
   std::unique_ptr<State> s_;
