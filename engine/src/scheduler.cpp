@@ -137,7 +137,7 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 }
 
 Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
-                const std::vector<std::pair<int, int>>* given) {
+                const std::vector<std::pair<int, int>>* given, bool float32) {
   const Triangles faces = F.faces();
   const Points P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
@@ -170,6 +170,7 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
     for (int v = 0; v < n; ++v) {
       if (count[v] == 0) continue;
       X.row(v) = P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v];
+      if (float32) X.row(v) = X.row(v).cast<float>().cast<double>();
       touched[v] = 1;
       for (int f : vface[v])
         if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);

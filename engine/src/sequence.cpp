@@ -236,17 +236,19 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   r = s.reports[i - s.first];
   while (s.first < i + 1 - m) s.offsets.pop_front(), s.reports.pop_front(), ++s.first;
   // After the low-pass, and on the float32 values A.glb stores, so that what the guard lets
-  // through is what is written: rounding can close a gap untangle left, so the rounded shape
-  // is checked again (a pass that finds nothing crossing ends it).
+  // through is what is written. What guard_toward holds back is checked once more.
   const auto stored = [](const Points& x) -> Points { return x.cast<float>().cast<double>(); };
   out = stored(out);
   for (int pass = 0; pass < 3 && opt_.job.schedule.guard; ++pass) {
     int moved = 0, left = 0, held = 0;
-    Points x = untangle(F, out, 100, &moved, &left, &s.allowed);
-    if (moved == 0 && left == 0) break;
-    if (left > 0) x = guard_toward(F, s.P0, x, 0, false, &held);
-    r.untangled += moved, r.held_back += held;
-    out = stored(x);
+    Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true);
+    r.untangled += moved;
+    if (left == 0) {
+      out = std::move(x);
+      break;
+    }
+    out = stored(guard_toward(F, s.P0, x, 0, false, &held));
+    r.held_back += held;
   }
   r.ms_transfer += ms_since(t0);
   return out;

@@ -136,9 +136,12 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // (`crossing_left` counts the pairs): then follow with guard_toward. `moved` counts the vertices
 // changed.
 // `allowed`: F's own intersecting pairs (self_intersecting_pairs of F, sorted) where the caller
-// has them already, as a video's frames do; found here otherwise.
+// has them already, as a video's frames do; found here otherwise. With `float32`, every row it
+// moves is rounded to float32, as a file of floats stores it, so that what it checks is what
+// is stored (rounding can close a gap of nanometres); `to` should be so rounded already.
 Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr,
-                int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr);
+                int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr,
+                bool float32 = false);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);
