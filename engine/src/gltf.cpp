@@ -86,7 +86,9 @@ void GlbAnimationWriter::add_frame(const Points& positions) {
   for (int i = 0; i < 3; ++i) b[i] = std::numeric_limits<float>::infinity(), b[3 + i] = -b[i];
   for (long v = 0; v < base_.rows(); ++v)
     for (int i = 0; i < 3; ++i) {
-      const float x = static_cast<float>(positions(v, i) - base_(v, i));
+      // float32 minus float32: exact wherever the two are within a factor 2 (Sterbenz), so a
+      // player's base + delta gives back the float32 position the guard checked.
+      const float x = static_cast<float>(positions(v, i)) - static_cast<float>(base_(v, i));
       d[3 * v + i] = x;
       b[i] = std::min(b[i], x), b[3 + i] = std::max(b[3 + i], x);
     }
