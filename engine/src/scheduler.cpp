@@ -316,7 +316,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         } else {
           goal_sum[v] += q;
         }
-        ++goal_n[pairs[i].vertex];
+        ++goal_n[v];
         ++rep.pairs_kept;
       }
     rep.pairs_found = static_cast<int>(pairs.size());

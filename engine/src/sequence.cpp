@@ -306,7 +306,7 @@ Points SequenceTracker::fit_frame(int i, FrameReport& r) {
   // From the base points, not from the last pose: trimmed ICP settles near where it starts, so
   // a chain of frames each started from the last drifts behind a moving head (measured against
   // B's true poses: 0.5-1 mm more per frame). The base points carry no such memory, and the
-  // filter below smooths their noise. The first frame gets the neutral's ICP rounds.
+  // low-pass on the result smooths their noise. The first frame gets the neutral's ICP rounds.
   Similarity pose = refine(have_base ? from_base_points() : s.pose,
                            s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp));
   s.pose = pose;

@@ -5,12 +5,13 @@
 // L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
 // Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
 // With unmatched=hold every vertex carries the pair weight w, a vertex without a pair toward
-// where it is now (with `rest`, toward its place in F, which does not drift over a video's
-// frames the way "where it is now" does): the system's diagonal then changes only with the set of base points, so one
+// where it is now: the system's diagonal then changes only with the set of base points, so one
 // factorisation serves every iteration (and every frame of a video), and a solve is three
 // back-substitutions. The base points' warm start (no pairs) keeps its own factorisation, with
 // only `stay` on the unpaired vertices: it carries the largest motion, which a held mesh would
-// resist. With `free` (the seed's) only paired vertices carry w, and each new pair set
+// resist. With `rest` the warm start's `stay` pulls toward F instead, and the iterations hold
+// an unpaired vertex where the warm start put it: a video's frame then does not inherit the
+// last frame's shape, so nothing drifts over the frames. With `free` (the seed's) only paired vertices carry w, and each new pair set
 // refactors the values.
 #include <Eigen/SparseCore>
 #include <cmath>
@@ -148,8 +149,9 @@ StrategyInfo<Deformation> laplacian_info() {
            {"weights", ParamType::Choice, "uniform", "Laplacian weights", {"uniform", "cotan"}},
            {"unmatched", ParamType::Choice, "free",
             "free: vertices without a pair feel only 'stay'; hold: they are held where they are with "
-            "weight w, which fixes the system (factored once per run, not per iteration); rest: the same "
-            "toward their place in F (no drift when every frame of a video starts from the last)",
+            "weight w, which fixes the system (factored once per run, not per iteration); rest: the warm "
+            "start's 'stay' pulls toward F, and they are then held where the warm start put them (no drift "
+            "when every frame of a video starts from the last)",
             {"free", "hold", "rest"}}},
           [](const Params& p) { return std::make_unique<Laplacian>(p); }};
 }

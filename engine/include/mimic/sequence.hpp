@@ -29,8 +29,9 @@ std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 
 // The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
 // laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
-// unpaired vertices are then held where that put them. Nothing depends on the last frame's fit,
-// so nothing drifts over a video, and one factorisation serves every iteration of every frame.
+// unpaired vertices are then held where that put them. Of the last frame's fit only the shape
+// of the base points' patches carries over, so nothing drifts over a video, and one
+// factorisation serves every iteration of every frame.
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
@@ -70,7 +71,7 @@ struct FrameReport {
   AlignmentReport alignment;  // camera -> F, through the neutral view
   std::vector<int> base_used, base_missing;
   int target_points = 0, pairs_found = 0, pairs_kept = 0;
-  int untangled = 0, held_back = 0;  // vertices untangle moved, and the guard then held back
+  int untangled = 0, held_back = 0;  // vertices untangle moved, and the guard then held back (summed over its passes)
   double ms_load = 0, ms_align = 0, ms_fit = 0, ms_transfer = 0, ms_write = 0;
 };
 
