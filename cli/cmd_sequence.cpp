@@ -68,6 +68,10 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--base-target-neutral", job.base_target_neutral, "its base points")->needs(tn);
   cmd->add_option("--camera-neutral", job.camera_neutral, "its camera.json, if not --camera's")->needs(tn);
   tn->excludes(nf);
+  cmd->add_option("--rest-seconds", st->seq.rest_seconds,
+                  "look this far either side of the neutral frame for frames at rest, whose base points are averaged "
+                  "with its own (0: the neutral frame's alone)")
+      ->check(kNonNegative)->capture_default_str()->excludes(tn);
   cmd->add_option("--fps", st->seq.fps, "frames per second of the video (the animation plays at this rate)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_flag("--obj", st->obj, "also write frame_NNNN.obj, one mesh per frame");

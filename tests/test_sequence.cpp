@@ -154,6 +154,8 @@ struct SyntheticOptions {
   int frames = 20;
   int hole_frame = -1;     // a patch of zeros over the moving region in this frame's depth
   int missing_frame = -1;  // upper_lip NaN, lower_lip and R_eye_outer_corner visible 0 in this frame
+  int lead = 0;            // frames of rest before the performance starts
+  double base_noise = 0;   // metres: Gaussian noise on each base point's coordinates, fresh per frame
 };
 
 constexpr double kAmplitude = 0.008;  // the bump's peak displacement, metres
@@ -203,9 +205,11 @@ Synthetic make_synthetic(const SyntheticOptions& o) {
   const Vec3 dir = Vec3(0, -0.35, 1).normalized();
   const int N = o.frames;
   const int mouth = vertex_at(0, -0.05);
+  std::mt19937 rng(2026);
+  std::normal_distribution<double> noise(0.0, 1.0);
   for (int k = 0; k < N; ++k) {
     const double phase = static_cast<double>(k) / (N - 1);
-    const double a = kAmplitude * expression(k);
+    const double a = kAmplitude * expression(k - o.lead);
     Points d = Points::Zero(P.rows(), 3);
     for (int v = 0; v < P.rows(); ++v) {
       const double dx = P(v, 0), dy = P(v, 1) + 0.05;
@@ -235,7 +239,7 @@ Synthetic make_synthetic(const SyntheticOptions& o) {
 
     std::string base;
     for (size_t l = 0; l < s.face.vertex.size(); ++l) {
-      const Vec3 x = C.row(s.face.vertex[l]).transpose();
+      const Vec3 x = C.row(s.face.vertex[l]).transpose() + o.base_noise * Vec3(noise(rng), noise(rng), noise(rng));
       const std::string& n = s.face.names[l];
       char line[200];
       if (k == o.missing_frame && n == "upper_lip")
@@ -373,6 +377,49 @@ TEST_CASE("sequence: a synthetic performance through a moving head is recovered 
     if (k == kMissingFrame) CHECK(missing == dropped);
     else CHECK(missing.empty());
   }
+}
+
+TEST_CASE("sequence: base points seen in the frames at rest next to the neutral one are averaged, not one frame's noise") {
+  // A detector's base points: 2 mm of fresh noise on each coordinate in every frame. The
+  // performer holds still for the first 10 frames (the expression starts rising after frame 9).
+  SyntheticOptions o;
+  o.frames = 28, o.lead = 8, o.base_noise = 0.002;
+  const Synthetic s = make_synthetic(o);
+  const std::string out = s.dir + "/out", single = s.dir + "/single";
+  const auto r = run_mimic(s.args + " --obj --fps 25 -o " + out);
+  const auto r0 = run_mimic(s.args + " --obj --fps 25 --rest-seconds 0 -o " + single);
+  CAPTURE(r.out);
+  CAPTURE(r0.out);
+  REQUIRE(r.code == 0);
+  REQUIRE(r0.code == 0);
+
+  // The frames found at rest: those before the rise, and none once the mouth has moved by
+  // 2 mm (frame 11 on). Frame 10 moves by 0.6 mm at most and may go either way.
+  const auto rest = nlohmann::json::parse(test::read_file(out + "/sequence.json"))["neutral_fit"]["rest_frames"].get<std::vector<int>>();
+  CAPTURE(nlohmann::json(rest).dump());
+  for (int k = 1; k <= 9; ++k) CHECK(std::count(rest.begin(), rest.end(), k) == 1);
+  CHECK(std::none_of(rest.begin(), rest.end(), [](int k) { return k >= 11; }));
+  CHECK(nlohmann::json::parse(test::read_file(single + "/sequence.json"))["neutral_fit"]["rest_frames"].empty());
+
+  // The mean error over all vertices, in the frames at rest after the neutral one and over
+  // the whole performance, with the rest averaged and with the neutral frame's base points
+  // alone. Alone, the neutral frame's noise is in every frame's motion: the face twitches
+  // where nothing moves. (On the moving vertices of a few held frames the two differ less than
+  // one noise draw does, so the test looks where every frame counts.)
+  const Points P = s.face.F.positions();
+  auto mean_error = [&](const std::string& dir, int from, int to) {
+    double sum = 0;
+    for (int k = from; k <= to; ++k)
+      sum += (read_mesh(frame_obj(dir, k)).positions() - P - s.offsets[k]).rowwise().norm().mean();
+    return sum / (to - from + 1);
+  };
+  const double rest_averaged = mean_error(out, 1, 9), rest_alone = mean_error(single, 1, 9);
+  const double all_averaged = mean_error(out, 0, o.frames - 1), all_alone = mean_error(single, 0, o.frames - 1);
+  MESSAGE("at rest: " << 1000 * rest_averaged << " mm averaged, " << 1000 * rest_alone << " mm alone; all frames: "
+                      << 1000 * all_averaged << " against " << 1000 * all_alone << " mm");
+  // Measured: 0.43 against 0.87 mm at rest, 0.74 against 0.98 over all frames.
+  CHECK(rest_averaged < 0.67 * rest_alone);
+  CHECK(all_averaged < 0.9 * all_alone);
 }
 
 TEST_CASE("sequence: the glb reads back with F, every frame at its frame rate, and each frame equal to its OBJ") {

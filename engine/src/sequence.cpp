@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "mimic/error.hpp"
 #include "mimic/metrics.hpp"
@@ -126,6 +127,56 @@ static std::vector<double> heights_above(const Points& P, const Target& T, doubl
   return h;
 }
 
+// The median distance from a point of `T` to its nearest neighbour, over up to 1000 of them.
+static double point_spacing(const Target& T) {
+  std::vector<double> d;
+  std::vector<int> ids;
+  std::vector<double> dd;
+  const int every = std::max(1, T.size() / 1000);
+  for (int j = 0; j < T.size(); j += every) {
+    T.index().knn(T.points.row(j).transpose(), 2, ids, dd);
+    if (dd.size() == 2) d.push_back(dd[1]);
+  }
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+// Whether the frame `T` (aligned onto the neutral view) shows the face as `neutral` does around
+// every row of `at` (F's frame; NaN rows skipped): within `radius` of it, the mean distance of
+// T's points from `neutral` along its normals is within 4 standard errors of zero, plus `floor`
+// for the pose's own error. A mouth that opens, a smile or a blink moves the surface under its
+// base points by a millimetre or more; the mean over the ~70 points of a patch has the depth
+// noise down to a fifth of that.
+static bool at_rest(const Target& T, const Target& neutral, const Points& at, double radius, double floor) {
+  std::vector<int> ids;
+  std::vector<double> d;
+  for (int l = 0; l < at.rows(); ++l) {
+    if (!at.row(l).allFinite()) continue;
+    T.index().radius(at.row(l).transpose(), radius, ids, d);
+    double sum = 0, sq = 0;
+    int n = 0;
+    for (int j : ids) {
+      const Vec3 p = T.points.row(j).transpose();
+      const int q = neutral.index().nearest(p, radius);
+      if (q < 0) continue;
+      const double h = (p - neutral.points.row(q).transpose()).dot(neutral.normals.row(q).transpose());
+      sum += h, sq += h * h, ++n;
+    }
+    if (n < 10) continue;  // no depth there to tell
+    const double mean = sum / n, sd = std::sqrt(std::max(0.0, sq / n - mean * mean));
+    if (std::abs(mean) > 4.0 * sd / std::sqrt(n) + floor) return false;
+  }
+  return true;
+}
+
+// A frame read and posed: its target in F's frame, and its base points as read.
+struct SequenceTracker::Posed {
+  Target T;
+  BasePoints b;
+  Similarity pose;  // camera -> F
+};
+
 struct SequenceTracker::State {
   Inputs neutral;  // F, the neutral view T0 and its base points, in F's frame
   Points R0, R1;   // the neutral fit; the last frame's fit
@@ -145,6 +196,12 @@ struct SequenceTracker::State {
   int next = 0;                   // the frame track() expects
   int fitted = 0;                 // frames fitted so far
   Points last_seen;               // each base point where last seen, F's frame (NaN: not yet)
+  // Per base point, R0's vertex minus the base point at rest (rest_base_points): a frame's
+  // base point moves its vertex by its own motion since the rest, not by that plus the one
+  // neutral frame's noise, which would otherwise come back in every frame as expression.
+  Points base_shift;
+  std::vector<int> rest_frames;   // the frames around the neutral one found at rest
+  std::map<int, Similarity> rest_pose;  // their poses, found once
   std::vector<double> taps;       // the low-pass over time, 2m + 1
   // The fitted frames the low-pass still needs (from frame `first` on): each one's result as
   // offsets from F, before the guard, and its report.
@@ -173,6 +230,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
                      std::to_string(opt_.base_frames.size()) + " base-point files; they are matched by order");
   if (!(opt_.fps > 0)) throw InputError("--fps must be positive");
   if (opt_.iterations < 1) throw InputError("--frame-iterations must be at least 1");
+  if (!(opt_.rest_seconds >= 0)) throw InputError("--rest-seconds must be 0 or more");
   JobOptions nj = opt_.job;
   if (nj.has_neutral()) {
     nj = nj.neutral_view();
@@ -212,8 +270,44 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.ref_side.target.setConstant(std::numeric_limits<double>::quiet_NaN());
   s.last_seen = Points::Constant(s.ref_side.size(), 3, std::numeric_limits<double>::quiet_NaN());
   s.taps = low_pass_taps(opt_.cutoff, opt_.fps);
+  s.base_shift = Points::Zero(s.ref_side.size(), 3);
+  rest_base_points();
   s.ms_neutral = ms_since(t0);
 }
+
+// The neutral view's base points are one frame's, and a detector's error in one frame (3 mm
+// and more) would be in every frame's motion. A performer who starts at rest stays so for a
+// while: the frames next to the neutral one that show the same face (at_rest) see the same base
+// points with fresh noise, so their mean in F's frame is the better rest. Up to rest_seconds
+// either side, until the first frame that moves. Not for a separate neutral image.
+void SequenceTracker::rest_base_points() {
+  State& s = *s_;
+  const BasePoints& nb = s.neutral.base;
+  if (opt_.job.has_neutral()) return;
+  const double spacing = point_spacing(s.surface);
+  Points sum = Points::Zero(nb.size(), 3);
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(nb.size());
+  auto add = [&](const BasePoints& b, const Similarity& pose) {
+    for (int l = 0; l < b.size(); ++l)
+      if (b.usable(l) && nb.usable(l)) sum.row(l) += pose.apply(b.target.row(l).transpose()).transpose(), ++count[l];
+  };
+  add(nb, Similarity{});
+  const int n0 = opt_.neutral_frame, n = frames(), reach = static_cast<int>(std::lround(opt_.rest_seconds * opt_.fps));
+  for (int dir : {1, -1})
+    for (int j = n0 + dir; j >= 0 && j < n && std::abs(j - n0) <= reach; j += dir) {
+      FrameReport r;
+      const Posed f = pose_frame(j, opt_.icp, r);
+      if (!at_rest(f.T, s.surface, nb.target, 4 * spacing, 0.2 * spacing)) break;
+      add(f.b, f.pose);
+      s.rest_frames.push_back(j);
+      s.rest_pose[j] = f.pose;
+    }
+  std::sort(s.rest_frames.begin(), s.rest_frames.end());
+  for (int l = 0; l < nb.size(); ++l)
+    if (count[l] > 0 && nb.ref_vertex[l] >= 0) s.base_shift.row(l) = s.R0.row(nb.ref_vertex[l]) - sum.row(l) / count[l];
+}
+
+const std::vector<int>& SequenceTracker::rest_frames() const { return s_->rest_frames; }
 
 int SequenceTracker::look_ahead() const { return static_cast<int>(s_->taps.size() / 2); }
 
@@ -254,29 +348,24 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   return out;
 }
 
-Points SequenceTracker::fit_frame(int i, FrameReport& r) {
+SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameReport& r) {
   State& s = *s_;
-  const Mesh& F = s.neutral.F;
-  r = FrameReport{};
-  r.index = i;
-  r.depth = opt_.frames[i];
-  r.base_points = opt_.base_frames[i];
-
   auto t0 = Clock::now();
   JobOptions v = opt_.job;
-  v.target = r.depth;
-  v.base_target = r.base_points;
-  Target T;
-  BasePoints b = s.ref_side;
-  read_view(v, T, b);
-  if (b.target.rows() != b.size())
-    input_error(r.base_points, "holds " + std::to_string(b.target.rows()) + " base points, but " +
-                                   opt_.job.base_reference + " has " + std::to_string(b.size()));
-  r.target_points = T.size();
+  v.target = opt_.frames[i];
+  v.base_target = opt_.base_frames[i];
+  Posed f;
+  f.b = s.ref_side;
+  read_view(v, f.T, f.b);
+  if (f.b.target.rows() != f.b.size())
+    input_error(v.base_target, "holds " + std::to_string(f.b.target.rows()) + " base points, but " +
+                                   opt_.job.base_reference + " has " + std::to_string(f.b.size()));
+  r.target_points = f.T.size();
   r.ms_load = ms_since(t0);
 
-  // ---- head pose: camera -> F, through the neutral view ----
   t0 = Clock::now();
+  const BasePoints& b = f.b;
+  const Target& T = f.T;
   // Base points both views have, chosen as for a still (the nose and the eye corners).
   BasePoints both = b;
   for (int l = 0; l < both.size(); ++l)
@@ -307,22 +396,38 @@ Points SequenceTracker::fit_frame(int i, FrameReport& r) {
   // a chain of frames each started from the last drifts behind a moving head (measured against
   // B's true poses: 0.5-1 mm more per frame). The base points carry no such memory, and the
   // low-pass on the result smooths their noise. The first frame gets the neutral's ICP rounds.
-  Similarity pose = refine(have_base ? from_base_points() : s.pose,
-                           s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp));
-  s.pose = pose;
-  s.tracking = true;
-  T.transform(pose.scale, pose.rotation, pose.translation);
+  const auto known = s.rest_pose.find(i);
+  f.pose = known != s.rest_pose.end() ? known->second : refine(have_base ? from_base_points() : s.pose, icp_rounds);
+  f.T.transform(f.pose.scale, f.pose.rotation, f.pose.translation);
   r.alignment.method = "rigid onto the neutral view: base points, then point-to-plane ICP";
-  r.alignment.transform = pose;
+  r.alignment.transform = f.pose;
   r.alignment.pairs = static_cast<int>(ids.size());
-  r.alignment.rms_after = have_base ? residual_rms(pose, b.target(ids, Eigen::all), s.neutral.base.target(ids, Eigen::all)) : 0.0;
+  r.alignment.rms_after = have_base ? residual_rms(f.pose, b.target(ids, Eigen::all), s.neutral.base.target(ids, Eigen::all)) : 0.0;
+  r.ms_align = ms_since(t0);
+  return f;
+}
+
+Points SequenceTracker::fit_frame(int i, FrameReport& r) {
+  State& s = *s_;
+  const Mesh& F = s.neutral.F;
+  r = FrameReport{};
+  r.index = i;
+  r.depth = opt_.frames[i];
+  r.base_points = opt_.base_frames[i];
+  Posed f = pose_frame(i, s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp), r);
+  s.pose = f.pose;
+  s.tracking = true;
+  const BasePoints& b = f.b;
+  const Target& T = f.T;
+  const Similarity& pose = f.pose;
+  auto t0 = Clock::now();
 
   // ---- base points in F's frame; a missing one holds where it was last seen ----
   BasePoints bf = b;
   for (int l = 0; l < b.size(); ++l) {
     if (b.ref_vertex[l] < 0) continue;  // a fixed anchor constrains nothing
     if (b.usable(l)) {
-      s.last_seen.row(l) = pose.apply(b.target.row(l).transpose()).transpose();
+      s.last_seen.row(l) = pose.apply(b.target.row(l).transpose()).transpose() + s.base_shift.row(l);
       r.base_used.push_back(l);
     } else {
       if (!s.last_seen.row(l).allFinite()) s.last_seen.row(l) = s.R1.row(b.ref_vertex[l]);
@@ -330,7 +435,7 @@ Points SequenceTracker::fit_frame(int i, FrameReport& r) {
     }
     bf.target.row(l) = s.last_seen.row(l);
   }
-  r.ms_align = ms_since(t0);
+  r.ms_align += ms_since(t0);
 
   // ---- the fit, from the last frame's, deforming R0 ----
   t0 = Clock::now();
@@ -361,6 +466,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
                     {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},
+                      {"rest_frames", tracker.rest_frames()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};
   json list = json::array();
   double load = 0, align = 0, fit = 0, transfer = 0, write = 0;

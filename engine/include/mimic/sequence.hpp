@@ -63,6 +63,10 @@ struct SequenceOptions {
   // the result, Hz. Depth and base-point noise are fresh in every frame, the performance's
   // motion is slower: speech moves the jaw at 2-4 Hz.
   double cutoff = 4.0;
+  // How far either side of the neutral frame to look for frames at rest, seconds: their base
+  // points are averaged with the neutral's (SequenceTracker::rest_frames). 0: the neutral
+  // frame's alone. Not used with a separate neutral image.
+  double rest_seconds = 1.0;
 };
 
 struct FrameReport {
@@ -92,10 +96,16 @@ class SequenceTracker {
   // frames up to i + m first (a report's ms are its own frame's, whenever they were spent).
   Points track(int i, FrameReport& report);
   int look_ahead() const;  // m, frames
+  // The frames next to the neutral one that show B at rest, whose base points were averaged
+  // with the neutral's (ascending; empty with a separate neutral image).
+  const std::vector<int>& rest_frames() const;
 
  private:
   // Frame i's fit and transfer: its offsets from F, before the low-pass and the guard.
   Points fit_frame(int i, FrameReport& report);
+  struct Posed;
+  Posed pose_frame(int i, int icp_rounds, FrameReport& report);  // read, and aligned onto the neutral view
+  void rest_base_points();
   struct State;
   SequenceOptions opt_;
   std::unique_ptr<State> s_;
