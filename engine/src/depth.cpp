@@ -263,7 +263,6 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
       T.normals.row(j) = nrm.transpose();
     }
 
-  T.build_index();
   return T;
 }
 

@@ -292,7 +292,6 @@ Target read_target(const std::string& path) {
   if (T.size() == 0) input_error(path, "the target has no points");
   for (int j = 0; j < T.size(); ++j)
     if (!T.points.row(j).allFinite()) input_error(path, "point " + std::to_string(j) + " has a non-finite coordinate");
-  T.build_index();
   if (T.normals.rows() != T.points.rows() || !T.normals.allFinite()) T.estimate_normals();
   return T;
 }

@@ -4,10 +4,18 @@
 
 namespace mimic {
 
-void Target::build_index() { index_ = PointIndex(points); }
+const PointIndex& Target::index() const {
+  std::call_once(*built_, [this] { index_ = PointIndex(points); });
+  return index_;
+}
+
+void Target::build_index() {
+  built_ = std::make_unique<std::once_flag>();
+  index();
+}
 
 void Target::estimate_normals(int k, const Vec3& viewpoint) {
-  if (index_.size() != size()) build_index();
+  const PointIndex& tree = index();
   normals.resize(size(), 3);
 #pragma omp parallel
   {
@@ -16,7 +24,7 @@ void Target::estimate_normals(int k, const Vec3& viewpoint) {
 #pragma omp for schedule(static)
     for (int j = 0; j < size(); ++j) {
       const Vec3 q = points.row(j).transpose();
-      index_.knn(q, k, ids, d);
+      tree.knn(q, k, ids, d);
       Vec3 mean = Vec3::Zero();
       for (int i : ids) mean += points.row(i).transpose();
       mean /= static_cast<double>(ids.size());
@@ -38,7 +46,7 @@ void Target::transform(double s, const Eigen::Matrix3d& R, const Vec3& t) {
     points.row(j) = (s * R * points.row(j).transpose() + t).transpose();
     if (normals.rows() == points.rows()) normals.row(j) = (R * normals.row(j).transpose()).transpose();
   }
-  build_index();
+  built_ = std::make_unique<std::once_flag>();
 }
 
 }  // namespace mimic

@@ -1,5 +1,7 @@
 #pragma once
 // The target T: n points q_j with unit normals, in the reference mesh's frame once aligned.
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "mimic/point_index.hpp"
@@ -15,17 +17,20 @@ struct Target {
   std::string source;  // file it came from, for messages
 
   int size() const { return static_cast<int>(points.rows()); }
-  // (Re)builds the kd-tree; call after points change.
+  // The kd-tree over `points`, built on first use (once, safe from several threads) and again
+  // after transform(). Call build_index() after changing `points` by hand.
+  const PointIndex& index() const;
   void build_index();
-  const PointIndex& index() const { return index_; }
 
   // Estimates normals by PCA over the k nearest points, oriented toward `viewpoint`.
   void estimate_normals(int k = 12, const Vec3& viewpoint = Vec3::Zero());
-  // Applies x -> s R x + t to points and R to normals, and rebuilds the index.
+  // Applies x -> s R x + t to points and R to normals; the index follows on its next use.
   void transform(double s, const Eigen::Matrix3d& R, const Vec3& t);
 
  private:
-  PointIndex index_;
+  // A frame of a video is read, then moved into F's frame: its kd-tree is wanted only there.
+  mutable PointIndex index_;
+  mutable std::unique_ptr<std::once_flag> built_ = std::make_unique<std::once_flag>();
 };
 
 }  // namespace mimic
