@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <random>
 
 #include "builtin.hpp"
 #include "helpers.hpp"
@@ -99,6 +100,36 @@ TEST_CASE("mesh: positions, rest positions, normals and per-vertex properties") 
   CHECK(copy.rest(4).z() == 0.0);
   copy.clear_constraints();
   CHECK(std::isnan(copy.constraint_target(4).x()));
+}
+
+TEST_CASE("mesh: the low-pass is N rounds of going halfway to the one-ring mean, in fewer steps") {
+  const Mesh m = test::grid(40, 30);
+  Points d(m.n_vertices(), 3);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int v = 0; v < d.rows(); ++v) d.row(v) << noise(rng), noise(rng), 10.0 + noise(rng);
+  for (double edges : {1.0, 3.0, 10.0}) {
+    CAPTURE(edges);
+    const LowPass lp(m, edges);
+    // The rounds as written, one at a time.
+    Points x = d;
+    for (int r = 0; r < lp.rounds(); ++r) {
+      Points y = x;
+      for (auto vh : m.openmesh().vertices()) {
+        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+        int k = 0;
+        for (auto nb : m.openmesh().vv_range(vh)) mean += x.row(nb.idx()), ++k;
+        y.row(vh.idx()) = 0.5 * x.row(vh.idx()) + 0.5 * mean / k;
+      }
+      x = y;
+    }
+    CHECK(lp.rounds() == static_cast<int>(std::lround(2 * edges * edges)));
+    CHECK((lp.apply(d) - x).cwiseAbs().maxCoeff() < 1e-6);
+    if (edges == 10.0) CHECK(lp.terms() < lp.rounds() / 3);  // 200 rounds in about 55 steps
+    // A constant stays, to rounding.
+    const Points c = Points::Constant(d.rows(), 3, 2.5);
+    CHECK((lp.apply(c) - c).cwiseAbs().maxCoeff() < 1e-12);
+  }
 }
 
 TEST_CASE("base points: missing ones are skipped with a warning; too few or collinear ones are errors") {

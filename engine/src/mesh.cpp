@@ -126,27 +126,64 @@ double Mesh::mean_edge_length() const {
   return m_.n_edges() ? sum / static_cast<double>(m_.n_edges()) : 0.0;
 }
 
-Points Mesh::low_pass(Points d, double edges) const {
-  if (d.rows() != n_vertices()) throw std::invalid_argument("low_pass: one row per vertex is needed");
-  const int rounds = static_cast<int>(std::lround(2.0 * edges * edges));
-  if (rounds <= 0) return d;
-  std::vector<std::vector<int>> ring(n_vertices());
-  for (auto vh : m_.vertices())
-    for (auto nb : m_.vv_range(vh)) ring[vh.idx()].push_back(nb.idx());
-  Points next(d.rows(), 3);
-  for (int r = 0; r < rounds; ++r) {
-    for (int v = 0; v < n_vertices(); ++v) {
-      if (ring[v].empty()) {
-        next.row(v) = d.row(v);
-        continue;
-      }
-      Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
-      for (int u : ring[v]) mean += d.row(u);
-      next.row(v) = 0.5 * d.row(v) + 0.5 * mean / static_cast<double>(ring[v].size());
-    }
-    d.swap(next);
+// S = (I + W) / 2, W the one-ring mean, so S^N = ((1 + W) / 2)^N. With W = cos θ on each of its
+// eigenvectors, that is cos^2N(θ/2) = 4^-N [C(2N, N) + 2 Σ_j C(2N, N - j) cos jθ], j = 1..N: an
+// exact expansion in the Chebyshev polynomials T_j(W), whose coefficients fall off like
+// exp(-j²/N). Past j ≈ 4 sqrt(N) they add up to less than 1e-7, so about 55 one-ring means do
+// the work of N = 200 rounds (10 edges), by T_{j+1}(W) x = 2 W T_j(W) x - T_{j-1}(W) x.
+LowPass::LowPass(const Mesh& mesh, double edges) : rounds_(static_cast<int>(std::lround(2.0 * edges * edges))) {
+  first_.assign(1, 0);
+  for (auto vh : mesh.openmesh().vertices()) {
+    for (auto nb : mesh.openmesh().vv_range(vh)) ring_.push_back(nb.idx());
+    first_.push_back(static_cast<int>(ring_.size()));
   }
-  return d;
+  if (rounds_ <= 0) return;
+  const int N = rounds_;
+  auto coefficient = [N](int j) {
+    const double log_c = std::lgamma(2.0 * N + 1) - std::lgamma(N - j + 1.0) - std::lgamma(N + j + 1.0) - 2.0 * N * std::log(2.0);
+    return (j == 0 ? 1.0 : 2.0) * std::exp(log_c);
+  };
+  double tail = 1.0;  // the coefficients sum to 1 (S^N keeps a constant)
+  for (int j = 0; j <= N && tail > 1e-7; ++j) c_.push_back(coefficient(j)), tail -= c_.back();
+  double sum = 0;
+  for (double c : c_) sum += c;
+  for (double& c : c_) c /= sum;  // what is cut off goes back into the kept ones: a constant stays
+}
+
+void LowPass::ring_mean(const Points& x, Points& out) const {
+  const int n = static_cast<int>(first_.size()) - 1;
+  for (int v = 0; v < n; ++v) {
+    const int b = first_[v], e = first_[v + 1];
+    if (b == e) {
+      out.row(v) = x.row(v);  // no neighbours: its own mean
+      continue;
+    }
+    double sx = 0, sy = 0, sz = 0;
+    for (int k = b; k < e; ++k) {
+      const double* u = x.data() + 3 * ring_[k];
+      sx += u[0], sy += u[1], sz += u[2];
+    }
+    const double h = 1.0 / (e - b);
+    out(v, 0) = h * sx, out(v, 1) = h * sy, out(v, 2) = h * sz;
+  }
+}
+
+Points LowPass::apply(const Points& d) const {
+  if (d.rows() != static_cast<int>(first_.size()) - 1) throw std::invalid_argument("LowPass: one row per vertex is needed");
+  if (c_.empty()) return d;
+  Points prev = d, cur(d.rows(), 3), next(d.rows(), 3);
+  Points y = c_[0] * d;
+  if (c_.size() == 1) return y;
+  ring_mean(prev, cur);
+  y += c_[1] * cur;
+  for (size_t j = 2; j < c_.size(); ++j) {
+    ring_mean(cur, next);
+    next = 2.0 * next - prev;
+    y += c_[j] * next;
+    prev.swap(cur);
+    cur.swap(next);
+  }
+  return y;
 }
 
 }  // namespace mimic

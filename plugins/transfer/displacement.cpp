@@ -36,7 +36,7 @@ class Displacement final : public Transfer {
     if (!(smooth_ >= 0)) throw InputError("displacement: smooth must not be negative");
   }
 
-  void precompute(const Mesh&) override {}
+  void precompute(const Mesh& F) override { low_pass_ = LowPass(F, smooth_); }
 
   Points apply(const Mesh& F, const Points& R0, const Points& R1) override {
     Points d = R1 - R0;
@@ -45,7 +45,7 @@ class Displacement final : public Transfer {
       for (int v = 0; v < F.n_vertices(); ++v) d.row(v) = (rot[v] * d.row(v).transpose()).transpose();
     }
     // Offsets of a uniform shift or of no change stay as they are (up to rounding).
-    if (smooth_ > 0) d = F.low_pass(std::move(d), smooth_);
+    if (smooth_ > 0) d = low_pass_.apply(d);
     return F.positions() + d;
   }
 
@@ -53,6 +53,7 @@ class Displacement final : public Transfer {
   bool frames_;
   int rings_;
   double smooth_;
+  LowPass low_pass_;  // over F, from precompute
 };
 
 }  // namespace

@@ -57,10 +57,6 @@ class Mesh {
   // farther ones.
   std::vector<int> neighbourhood(int v, int rings) const;
 
-  // Per-vertex values (#V by 3) averaged over a spot about `edges` edges across: round(2 edges^2)
-  // rounds of putting each value halfway to its one-ring mean (a Gaussian-like kernel, on the
-  // mesh's connectivity). A constant field stays as it is, up to rounding.
-  Points low_pass(Points values, double edges) const;
 
   const TriMesh& openmesh() const { return m_; }
 
@@ -70,6 +66,26 @@ class Mesh {
   OpenMesh::VPropHandleT<OpenMesh::Vec3d> rest_, target_;
   OpenMesh::VPropHandleT<double> weight_;
   OpenMesh::VPropHandleT<int> base_;
+};
+
+// Per-vertex values (#V by 3) averaged over a spot about `edges` edges across: S^N with
+// N = round(2 edges^2), S putting each value halfway to its one-ring mean (a Gaussian-like
+// kernel on the mesh's connectivity). A constant field stays as it is, up to rounding. Built
+// once per mesh, applied per call: a video's frames apply the same one.
+class LowPass {
+ public:
+  LowPass() = default;
+  LowPass(const Mesh& mesh, double edges);
+  int rounds() const { return rounds_; }  // N
+  int terms() const { return static_cast<int>(c_.size()); }  // one-ring means an apply costs
+  // `values` must have one row per vertex of the mesh it was built on.
+  Points apply(const Points& values) const;
+
+ private:
+  int rounds_ = 0;
+  std::vector<int> first_, ring_;  // vertex v's one-ring: ring_[first_[v] .. first_[v + 1])
+  std::vector<double> c_;          // S^N in Chebyshev polynomials of the one-ring mean
+  void ring_mean(const Points& x, Points& out) const;
 };
 
 }  // namespace mimic
