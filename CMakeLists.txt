@@ -63,6 +63,24 @@ target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRAR
 file(GLOB MIMIC_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mimic ${MIMIC_CLI_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The page `mimic view` writes: viewer/src and three.js (npm, installed by scripts/deps.sh),
+# bundled by esbuild into one script and built into mimic, so the page needs no network.
+set(MIMIC_VIEWER ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+if(EXISTS ${MIMIC_VIEWER}/node_modules/.bin/esbuild AND EXISTS ${MIMIC_VIEWER}/node_modules/three/package.json)
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/viewer_page.cpp
+    COMMAND ${MIMIC_VIEWER}/node_modules/.bin/esbuild ${MIMIC_VIEWER}/src/main.js --bundle --minify --format=iife
+            --log-level=warning --outfile=${PROJECT_BINARY_DIR}/viewer_bundle.js
+    COMMAND ${CMAKE_COMMAND} -DBUNDLE=${PROJECT_BINARY_DIR}/viewer_bundle.js -DPAGE=${MIMIC_VIEWER}/page.html
+            -DOUT=${PROJECT_BINARY_DIR}/viewer_page.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_viewer.cmake
+    DEPENDS ${MIMIC_VIEWER}/src/main.js ${MIMIC_VIEWER}/page.html ${MIMIC_VIEWER}/package-lock.json
+            ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_viewer.cmake
+    COMMENT "Bundling the viewer page (three.js)")
+  target_sources(mimic PRIVATE ${PROJECT_BINARY_DIR}/viewer_page.cpp)
+  target_compile_definitions(mimic PRIVATE MIMIC_HAVE_VIEWER=1)
+else()
+  message(WARNING "viewer/node_modules is missing (scripts/deps.sh installs it with npm): "
+                  "mimic view will say it is not built in")
+endif()
 # Installed, mimic finds libmimic_engine in ../lib beside it (the build tree uses build paths).
 set_target_properties(mimic PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}"

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   std::vector<cli::Command> commands;
   try {
     register_builtin_plugins(g.registry);
-    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture}) commands.push_back(add(app, g));
+    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture, cli::add_view}) commands.push_back(add(app, g));
   } catch (const std::exception& e) {
     std::cerr << "mimic: internal error: " << e.what() << "\n";
     return 1;

@@ -14,15 +14,29 @@ packages=(
   libtinygltf-dev   # glTF 2.0: the animated A.glb of a sequence
   doctest-dev       # tests
   librsvg2-bin      # rsvg-convert: SVG snapshots to PNG (docs only)
+  chromium          # the viewer's test: the page in a real, headless browser
 )
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "installing: ${missing[*]}"
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+# The viewer page's JavaScript: three.js and the esbuild that bundles it into mimic, at the
+# versions viewer/package-lock.json pins. Only when missing or older than the lock file.
+# Debian's nodejs and npm where no node is installed (another node, such as NodeSource's,
+# brings its own npm, which Debian's npm package would conflict with).
+viewer="$(dirname "$0")/../viewer"
+if ! command -v npm >/dev/null; then
+  echo "installing: nodejs npm"
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+if [ ! -x "$viewer/node_modules/.bin/esbuild" ] || [ "$viewer/package-lock.json" -nt "$viewer/node_modules/.package-lock.json" ]; then
+  echo "installing the viewer's npm packages (three, esbuild)"
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
 fi
