@@ -57,7 +57,7 @@ function scaleTop(measure) {
   all.sort((a, b) => a - b);
   const top = all.length ? all[Math.floor(0.98 * (all.length - 1))] : 1;
   const nice = [0.5, 1, 2, 3, 5, 8, 10, 15, 20, 30, 50, 100];
-  return nice.find((x) => x >= top) || Math.ceil(top);
+  return nice.find((x) => x >= 0.999 * top) || Math.ceil(top);  // 0.999: the int16 offsets' rounding
 }
 const modes = {};
 if (truths) modes.error = { label: "error against the truth", of: (k) => distances(results[k], truthOf(k)) };
@@ -224,8 +224,10 @@ pointsButton.style.display = pMesh ? "" : "none";
 pointsButton.addEventListener("click", () => { pMesh.visible = !pMesh.visible; });
 
 // ---- the loop, and what a test reads: #status holds the page's state as JSON --------------
-const status = { frames: N, frame: 0, drawn: 0, drawn_per_second: 0, playing, mode, bar_top_mm: 0, nonblank: false };
-let last = null, drawnAt = [];
+// `stepped` frames were shown by playing, over `played_ms` of the page's clock.
+const status = { frames: N, frame: 0, drawn: 0, drawn_per_second: 0, playing, stepped: 0, played_ms: 0, mode, bar_top_mm: 0,
+                 nonblank: false };
+let last = null, previous = 0, drawnAt = [];
 function nonblank() {
   // A few pixels of the canvas against the background: a blank canvas has only that colour.
   const gl = renderer.getContext(), px = new Uint8Array(4);
@@ -240,8 +242,9 @@ function nonblank() {
 function loop(now) {
   if (playing && data.fps > 0) {
     if (last === null) last = now;
+    else status.played_ms += now - previous;
     const step = Math.floor(((now - last) / 1000) * data.fps);
-    if (step > 0) { last += (step * 1000) / data.fps; show((frame + step) % N); }
+    if (step > 0) { last += (step * 1000) / data.fps; status.stepped += step; show((frame + step) % N); }
   }
   sun.position.copy(camera.position).add(new THREE.Vector3(0, size.y, 0));
   renderer.render(scene, camera);
@@ -250,6 +253,7 @@ function loop(now) {
   Object.assign(status, { frame, drawn: status.drawn + 1, drawn_per_second: drawnAt.length, playing, mode, bar_top_mm: modes[mode].top });
   if (status.drawn === 2 || status.drawn % 30 === 0) status.nonblank = nonblank();
   document.getElementById("status").textContent = JSON.stringify(status);
+  previous = now;
   requestAnimationFrame(loop);
 }
 show(0);

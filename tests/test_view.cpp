@@ -1,0 +1,129 @@
+// `mimic view`: the page opened in a real browser (headless Chromium, software WebGL) with the
+// network cut off. The page keeps its state as JSON in <pre id="status">, which --dump-dom
+// prints once the page has run for a while of virtual time.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "helpers.hpp"
+#include "mimic/gltf.hpp"
+#include "mimic/io.hpp"
+
+using namespace mimic;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kChromium = "/usr/bin/chromium";
+
+// Chromium on `page` for `budget_ms` of virtual time, no host reachable: the page's status, and
+// a screenshot at `png` when given.
+nlohmann::json page_status(const std::string& page, int budget_ms, const std::string& png = "") {
+  const std::string flags = "--headless --no-sandbox --disable-gpu --window-size=1000,700 --host-resolver-rules='MAP * ~NOTFOUND' "
+                            "--virtual-time-budget=" + std::to_string(budget_ms) + " ";
+  const std::string url = "file://" + fs::absolute(page).string();
+  if (!png.empty()) std::system((kChromium + " " + flags + "--screenshot=" + png + " " + url + " >/dev/null 2>&1").c_str());
+  FILE* p = popen((kChromium + " " + flags + "--dump-dom " + url + " 2>/dev/null").c_str(), "r");
+  std::string dom;
+  char buf[65536];
+  for (size_t n; p && (n = fread(buf, 1, sizeof buf, p)) > 0;) dom.append(buf, n);
+  if (p) pclose(p);
+  const std::string open = "<pre id=\"status\">";
+  const auto a = dom.find(open), b = dom.find("</pre>", a);
+  if (a == std::string::npos || b == std::string::npos || b == a + open.size()) return {};
+  return nlohmann::json::parse(dom.substr(a + open.size(), b - a - open.size()), nullptr, false);
+}
+
+// Screenshots go beside the test binary's working folder, for a person to look at.
+std::string screenshot(const std::string& name) {
+  fs::create_directories("screenshots");
+  return (fs::current_path() / "screenshots" / name).string();
+}
+
+}  // namespace
+
+TEST_CASE("view: a still result's page draws the face and scales the error bar to the error") {
+  MIMIC_REQUIRE_SHARED(kChromium);
+  const std::string dir = test::temp_dir();
+  const Mesh F = test::grid(20, 20, 0.01);
+  Points R = F.positions(), G = F.positions();
+  for (int v = 0; v < R.rows(); ++v) R(v, 2) += 0.002 * (1 + std::sin(10 * G(v, 0)));  // 0 to 4 mm off the truth
+  OutputBatch b;
+  b.mesh(dir + "/F.obj", F, F.positions());
+  b.mesh(dir + "/R.obj", F, R);
+  b.mesh(dir + "/G.obj", F, G);
+  b.commit();
+  const auto r = test::run_mimic("view " + dir + "/R.obj -r " + dir + "/F.obj --truth " + dir + "/G.obj -o " + dir + "/v.html");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto s = page_status(dir + "/v.html", 2000, screenshot("view_still.png"));
+  CAPTURE(s.dump());
+  REQUIRE(s.is_object());
+  CHECK(s["nonblank"] == true);
+  CHECK(s["frames"] == 1);
+  CHECK(s["mode"] == "error");
+  // The errors reach 4 mm: the scale's top is the next round figure above their 98th percentile.
+  CHECK(s["bar_top_mm"] == 5);
+}
+
+TEST_CASE("view: a sequence's page plays: the frame counter advances at the glb's rate") {
+  MIMIC_REQUIRE_SHARED(kChromium);
+  const std::string dir = test::temp_dir();
+  const Mesh F = test::grid(20, 20, 0.01);
+  const Points P = F.positions();
+  constexpr int kFrames = 40;
+  {
+    GlbAnimationWriter glb(dir + "/A.glb", F, 10.0);
+    OutputBatch b;
+    for (int k = 0; k < kFrames; ++k) {
+      Points X = P;
+      X.col(2).array() += 0.003 * std::sin(0.3 * k);
+      glb.add_frame(X);
+      char name[32];
+      std::snprintf(name, sizeof name, "/truth_%04d.obj", k);
+      X.col(2).array() += 0.001;  // the truth 1 mm away from the result everywhere
+      b.mesh(dir + name, F, X);
+    }
+    glb.write(b);
+    b.commit();
+  }
+  const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + dir + "/truth_%04d.obj' -o " + dir + "/v.html");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto s = page_status(dir + "/v.html", 3000, screenshot("view_sequence.png"));
+  CAPTURE(s.dump());
+  REQUIRE(s.is_object());
+  CHECK(s["frames"] == kFrames);
+  CHECK(s["playing"] == true);
+  CHECK(s["nonblank"] == true);
+  // Playing for most of 3 s at 10 frames/s: the counter moved on by the glb's rate.
+  const double played = s["played_ms"].get<double>() / 1000.0;
+  CHECK(played > 1.0);
+  CHECK(s["stepped"].get<double>() == doctest::Approx(10.0 * played).epsilon(0.15));
+  CHECK(s["bar_top_mm"] == 1);
+}
+
+TEST_CASE("view: bad input gives one message naming the file, and writes nothing") {
+  const std::string dir = test::temp_dir();
+  const Mesh F = test::grid(5, 5, 0.01);
+  const Mesh F2 = test::grid(6, 5, 0.01);
+  OutputBatch b;
+  b.mesh(dir + "/F.obj", F, F.positions());
+  b.mesh(dir + "/F2.obj", F2, F2.positions());
+  b.commit();
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"view " + dir + "/F.obj -o " + dir + "/v.html", "--reference"},
+           {"view " + dir + "/F2.obj -r " + dir + "/F.obj -o " + dir + "/v.html", "F2.obj"},
+           {"view " + dir + "/none.glb -o " + dir + "/v.html", "none.glb"},
+           {"view " + dir + "/F.obj -r " + dir + "/F.obj --truth " + dir + "/F2.obj -o " + dir + "/v.html", "F2.obj"}}) {
+    CAPTURE(args);
+    const auto r = test::run_mimic(args);
+    CAPTURE(r.out);
+    CHECK(r.code == 2);
+    CHECK(test::contains(r.out, needle));
+    CHECK(!fs::exists(dir + "/v.html"));
+  }
+}
