@@ -110,7 +110,8 @@ let pMesh = null;
 if (points) {
   const g = new THREE.BufferGeometry();
   g.setAttribute("position", new THREE.BufferAttribute(points, 3));
-  pMesh = new THREE.Points(g, new THREE.PointsMaterial({ color: 0x2050c0, size: 0.0012 * size.length(), sizeAttenuation: true }));
+  pMesh = new THREE.Points(g, new THREE.PointsMaterial({ color: 0x2050c0, size: 0.0006 * size.length(), sizeAttenuation: true,
+                                                           transparent: true, opacity: 0.45 }));
   pMesh.position.x = rMesh.position.x;
   scene.add(pMesh);
 }
@@ -256,5 +257,9 @@ function loop(now) {
   previous = now;
   requestAnimationFrame(loop);
 }
-show(0);
+// The address may ask for a frame and a pause: page.html#frame=20&pause (as the README's pictures do).
+const ask = new URLSearchParams(location.hash.slice(1));
+if (ask.has("pause")) playing = false;
+play.textContent = playing ? "pause" : "play";
+show(Math.min(N - 1, Math.max(0, Number(ask.get("frame")) || 0)));
 requestAnimationFrame(loop);
