@@ -60,9 +60,12 @@ target_include_directories(mimic_plugins PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRARIES})
 
 # ---- the command line --------------------------------------------------------
+# librsvg renders the SVG pictures to PNG in-process (mimic picture -o x.png).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0)
 file(GLOB MIMIC_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mimic ${MIMIC_CLI_SOURCES})
-target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::RSVG)
 # The page `mimic view` writes: viewer/src and three.js (npm, installed by scripts/deps.sh),
 # bundled by esbuild into one script and built into mimic, so the page needs no network.
 set(MIMIC_VIEWER ${CMAKE_CURRENT_SOURCE_DIR}/viewer)

@@ -10,7 +10,7 @@
 namespace mimic::cli {
 
 Command add_picture(CLI::App& app, Globals&) {
-  auto* cmd = app.add_subcommand("picture", "draw results side by side, coloured by their distance to a ground truth (SVG)");
+  auto* cmd = app.add_subcommand("picture", "draw results side by side, coloured by their distance to a ground truth (SVG, or PNG when -o ends in .png)");
   struct State {
     std::vector<std::string> results, titles;
     std::string truth, reference, out;
@@ -20,7 +20,7 @@ Command add_picture(CLI::App& app, Globals&) {
   cmd->add_option("results", st->results, "result meshes, one panel each (F's topology)")->required();
   cmd->add_option("--truth", st->truth, "G, the ground truth of the same topology")->required();
   cmd->add_option("--reference", st->reference, "F: adds a first panel, G coloured by how far it moved from F");
-  cmd->add_option("-o,--out", st->out, "the SVG to write")->required();
+  cmd->add_option("-o,--out", st->out, "the picture to write: .svg, or .png")->required();
   cmd->add_option("--title", st->titles, "one title per result panel (default: the file names)");
   cmd->add_option("--max-mm", st->max_mm, "distance at the top of the colour scale, mm")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
@@ -47,8 +47,10 @@ Command add_picture(CLI::App& app, Globals&) {
       values.push_back(distance(R.positions(), G.positions()));
       titles.push_back(st->titles.empty() ? std::filesystem::path(st->results[i]).filename().string() : st->titles[i]);
     }
+    const std::string svg = error_panels_svg(G.faces(), shapes, values, titles, st->max_mm, "mm");
     OutputBatch batch;
-    batch.text(st->out, error_panels_svg(G.faces(), shapes, values, titles, st->max_mm, "mm"));
+    // A PNG is the same picture, rendered at twice its size for a sharp image on a page.
+    batch.text(st->out, extension(st->out) == ".png" ? svg_to_png(svg, 2.0) : svg);
     batch.commit();
     std::cout << "wrote " << st->out << " (" << shapes.size() << " panels)\n";
     return 0;

@@ -26,3 +26,11 @@ std::string error_panels_svg(const Triangles& faces, const std::vector<Points>& 
                              double vmax, const std::string& unit);
 
 }  // namespace mimic
+
+namespace mimic {
+
+// An SVG document rendered to PNG bytes (librsvg onto a cairo surface, on white), at its own
+// size times `scale`. std::runtime_error if librsvg cannot read it.
+std::string svg_to_png(const std::string& svg, double scale = 1.0);
+
+}  // namespace mimic

@@ -13,6 +13,7 @@ packages=(
   libpng-dev        # 16-bit depth images
   libtinygltf-dev   # glTF 2.0: the animated A.glb of a sequence
   doctest-dev       # tests
+  librsvg2-dev      # librsvg: the SVG pictures rendered to PNG in-process (mimic picture -o x.png)
   librsvg2-bin      # rsvg-convert: SVG snapshots to PNG (docs only)
   chromium          # the viewer's test: the page in a real, headless browser
 )

@@ -127,3 +127,34 @@ TEST_CASE("view: bad input gives one message naming the file, and writes nothing
     CHECK(!fs::exists(dir + "/v.html"));
   }
 }
+
+TEST_CASE("picture: -o x.png writes the same picture as the SVG, as a PNG at twice its size") {
+  const std::string dir = test::temp_dir();
+  const Mesh F = test::grid(20, 20, 0.01);
+  Points R = F.positions();
+  R.col(2).array() += 0.004;
+  OutputBatch b;
+  b.mesh(dir + "/F.obj", F, F.positions());
+  b.mesh(dir + "/R.obj", F, R);
+  b.commit();
+  const std::string args = "-q picture --truth " + dir + "/F.obj " + dir + "/R.obj -o " + dir + "/pic.";
+  REQUIRE(test::run_mimic(args + "svg").code == 0);
+  const auto r = test::run_mimic(args + "png");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const std::string png = test::read_file(dir + "/pic.png"), svg = test::read_file(dir + "/pic.svg");
+  REQUIRE(png.size() > 24);
+  CHECK(png.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
+  auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(png[at])) << 24) | (uint32_t(uint8_t(png[at + 1])) << 16) | (uint32_t(uint8_t(png[at + 2])) << 8) |
+           uint8_t(png[at + 3]);
+  };
+  auto attribute = [&](const std::string& name) {  // the <svg> element's width or height
+    const auto at = svg.find(name + "='", svg.find("<svg"));
+    return std::stod(svg.substr(at + name.size() + 2));
+  };
+  CHECK(be32(16) == static_cast<uint32_t>(std::ceil(2 * attribute("width"))));
+  CHECK(be32(20) == static_cast<uint32_t>(std::ceil(2 * attribute("height"))));
+  // A drawn picture, not a blank page: a white PNG of that size compresses to about 3 kB.
+  CHECK(png.size() > 8000);
+}
