@@ -33,7 +33,10 @@ struct Row {
   bool ok = true;
   std::string error;
   Evaluation transfer;  // R vs A_expr_groundtruth
-  ErrorStats fit;       // R vs B_expr_groundtruth
+  // The fit to T against B_expr_groundtruth: R itself, or with two fits the expression fit
+  // (R.fit_expression); fit_rms is then the run's own, from its report.
+  ErrorStats fit;
+  double fit_rms = 0;
   nlohmann::json ms = nlohmann::json::object();
   double wall_ms = 0, peak_mb = 0;
 };
@@ -111,17 +114,21 @@ Command add_bench(CLI::App& app, Globals& g) {
     SequenceBench seq;
   };
   auto st = std::make_shared<State>();
+  // Options that apply to one kind of bench only; given with the other they would change nothing.
+  std::vector<const CLI::Option*> sequence_only, still_only;
   auto* cases = cmd->add_option("--cases", st->cases, "case folders, or folders of them (the ../shared/data/faces layout)");
   auto* seqs = cmd->add_option("--sequences", st->seq.dirs,
                                "depth-video folders, or folders of them (the ../shared/data/sequences layout): "
                                "runs `mimic sequence` on each instead of still cases");
   cases->excludes(seqs);
-  cmd->add_option("--bases", st->seq.bases, "with --sequences: which base points (landmarks/<name>/)")->capture_default_str();
-  cmd->add_option("--depth", st->seq.depth, "with --sequences: which depth frames (depth/<name>/)")->capture_default_str();
-  cmd->add_option("--repeat", st->seq.repeat, "with --sequences: play each sequence this many times over (memory test)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--sequence-args", st->seq.variants,
-                  "with --sequences: extra `mimic sequence` options, one run per value (e.g. '--frame-iterations 2')");
+  sequence_only = {
+      cmd->add_option("--bases", st->seq.bases, "with --sequences: which base points (landmarks/<name>/)")->capture_default_str(),
+      cmd->add_option("--depth", st->seq.depth, "with --sequences: which depth frames (depth/<name>/)")->capture_default_str(),
+      cmd->add_option("--repeat", st->seq.repeat, "with --sequences: play each sequence this many times over (memory test)")
+          ->check(CLI::PositiveNumber)->capture_default_str(),
+      cmd->add_option("--sequence-args", st->seq.variants,
+                      "with --sequences: extra `mimic sequence` options, one run per value (e.g. '--frame-iterations 2')")};
+  const size_t before_still = cmd->get_options().size();
   cmd->add_option("-p,--pipeline", st->pipelines, "pipelines corr+filter+...+deform; repeat for several")->capture_default_str();
   cmd->add_option("--targets", st->kinds, "which targets: clean, noisy")->check(CLI::IsMember({"clean", "noisy"}))->capture_default_str();
   cmd->add_option("--transfer", st->transfers,
@@ -132,11 +139,18 @@ Command add_bench(CLI::App& app, Globals& g) {
   cmd->add_option("--align", st->align, "alignment for every run")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
   cmd->add_option("--align-points", st->align_points, "base points the alignment uses (see 'mimic transfer --help')")
       ->capture_default_str();
+  add_schedule_options(*cmd, st->schedule, true);  // auto reaches each child transfer as it is
+  // Everything from -p on, the schedule options included, is for still cases only.
+  const auto all = cmd->get_options();
+  still_only.assign(all.begin() + before_still, all.end());
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit")->capture_default_str();
-  add_schedule_options(*cmd, st->schedule);
 
-  return {cmd, [&g, st, cases, seqs] {
+  return {cmd, [&g, st, cases, seqs, sequence_only, still_only] {
     if (!seqs->count() && !cases->count()) throw InputError("bench needs --cases or --sequences");
+    for (const CLI::Option* o : seqs->count() ? still_only : sequence_only)
+      if (o->count() > 0)
+        throw InputError(o->get_name() + (seqs->count() ? " applies to still cases (--cases), not to --sequences"
+                                                        : " applies to --sequences, not to still cases (--cases)"));
     if (seqs->count()) {
       st->seq.out = st->out, st->seq.keep = st->keep, st->seq.unit_mm = st->unit_mm;
       return bench_sequences(g, st->seq);
@@ -172,9 +186,12 @@ Command add_bench(CLI::App& app, Globals& g) {
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();
-        auto judge = [&](Row& r, const Points& R) {
-          r.transfer = evaluate(in.F, R, A_truth.positions(), &F, &in.T, 1.0 / mm);
-          r.fit = error_stats(R, B_truth.positions());
+        // R against A's truth; the fit (R itself unless given) against B's, with its RMS to T as
+        // this process aligned T, which is the run's own alignment for a single fit.
+        auto judge = [&](Row& r, const Points& R, const Points* fit = nullptr) {
+          r.transfer = evaluate(in.F, R, A_truth.positions(), &F, fit ? nullptr : &in.T, 1.0 / mm);
+          r.fit = error_stats(fit ? *fit : R, B_truth.positions());
+          r.fit_rms = r.transfer.fit_rms;
         };
         Row none{name, kind, "do-nothing", "-"};
         judge(none, F);
@@ -190,7 +207,7 @@ Command add_bench(CLI::App& app, Globals& g) {
                                    "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", p,
                                    "--align", st->align, "--align-points", st->align_points, "-o", stem + ".obj", "-k",
                                    std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
-                                   "--step", st->schedule.step, "--radius-edges", std::to_string(st->schedule.radius_edges)});
+                                   "--step", st->schedule.step});
           if (t != "fit")
             args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
                                      dir + "/B_landmarks_neutral.txt", "--transfer", t});
@@ -199,6 +216,8 @@ Command add_bench(CLI::App& app, Globals& g) {
           args.insert(args.end(), {"--base-rings", std::to_string(st->schedule.base_rings)});
           args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings), "--pull", st->schedule.pull});
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
+          else args.insert(args.end(), {"--radius-edges", std::to_string(st->schedule.radius_edges)});
+          if (st->schedule.rms_every_iteration) args.push_back("--rms-every-iteration");
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
           if (code != 0) {
             std::ifstream log(stem + ".log");
@@ -207,9 +226,18 @@ Command add_bench(CLI::App& app, Globals& g) {
             r.ok = false;
             r.error = "exit " + std::to_string(code) + ": " + last;
           } else {
-            judge(r, read_mesh(stem + ".obj").positions());
             std::ifstream rep(stem + ".report.json");
-            r.ms = nlohmann::json::parse(rep)["totals"]["ms"];
+            const nlohmann::json totals = nlohmann::json::parse(rep)["totals"];
+            r.ms = totals["ms"];
+            if (t == "fit") {
+              judge(r, read_mesh(stem + ".obj").positions());
+            } else {
+              // Two fits: R is on A's face, so B's truth judges the expression fit R1, and T's
+              // RMS is the one the run measured, with T aligned onto the neutral view as it was.
+              const Points R1 = read_mesh(stem + ".fit_expression.obj").positions();
+              judge(r, read_mesh(stem + ".obj").positions(), &R1);
+              r.fit_rms = totals["final_rms"].get<double>();
+            }
           }
           if (!g.quiet)
             std::cerr << name << " " << kind << " " << p << (t == "fit" ? "" : " => " + t) << ": "
@@ -224,9 +252,16 @@ Command add_bench(CLI::App& app, Globals& g) {
     // ---- the table and the JSON ----
     std::string md =
         "| case | T | pipeline | transfer | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | "
-        "flips | new self-x | load | align | search | filter | deform | total (ms) | peak (MB) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    nlohmann::json js = {{"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
+        "flips | new self-x | load | align | search | filter | deform | guard | measure | transfer | total (ms) | peak (MB) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    const SchedulerOptions& so = st->schedule;
+    // The settings every run shared, so that a table made from this file can say what it shows.
+    const nlohmann::json settings = {
+        {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
+        {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"relax", so.relax}, {"step", so.step},
+        {"pull", so.pull}, {"guard", so.guard}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
+        {"base_rings", so.base_rings}};
+    nlohmann::json js = {{"settings", settings}, {"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
     auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
     struct Mean {
       double t_all = 0, t_mov = 0, fit = 0, rms = 0, wall = 0, peak = 0;
@@ -242,23 +277,25 @@ Command add_bench(CLI::App& app, Globals& g) {
       if (!r.ok) {
         ++m.failed;
         md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | failed: " + r.error +
-              " |||||||||||||\n";
+              " ||||||||||||||||\n";
         js["rows"].push_back(
             {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode}, {"error", r.error}});
         continue;
       }
       const Evaluation& e = r.transfer;
       md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | " + f2(e.all.mean * mm) + " | " +
-            f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(e.fit_rms * mm) + " | " +
+            f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(r.fit_rms * mm) + " | " +
             std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections_introduced) + " | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
             " | " + f0(ms(r, "search")) + " | " + f0(ms(r, "filter")) + " | " + f0(ms(r, "deform")) + " | " +
-            f0(r.wall_ms) + " | " + f0(r.peak_mb) + " |\n";
+            f0(ms(r, "guard")) + " | " + f0(ms(r, "measure")) + " | " + f0(ms(r, "transfer")) + " | " + f0(r.wall_ms) + " | " + f0(r.peak_mb) + " |\n";
       nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode},
                             {"transfer", evaluation_json(e, mm)},
-                            {"fit", {{"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm}, {"max_mm", r.fit.max * mm}}},
+                            {"fit", {{"of", r.mode == "fit" || r.mode == "-" ? "R" : "R.fit_expression"},
+                                     {"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm},
+                                     {"max_mm", r.fit.max * mm}, {"rms_mm", r.fit_rms * mm}}},
                             {"ms", r.ms}, {"wall_ms", r.wall_ms}, {"peak_mb", r.peak_mb}};
       js["rows"].push_back(row);
-      m.t_all += e.all.mean * mm, m.t_mov += e.moving.mean * mm, m.fit += r.fit.mean * mm, m.rms += e.fit_rms * mm;
+      m.t_all += e.all.mean * mm, m.t_mov += e.moving.mean * mm, m.fit += r.fit.mean * mm, m.rms += r.fit_rms * mm;
       m.wall += r.wall_ms, m.peak = std::max(m.peak, r.peak_mb);
       m.flips += e.flipped, m.selfx += e.self_intersections_introduced, ++m.n;
     }

@@ -58,7 +58,14 @@ Command add_eval(CLI::App& app, Globals& g) {
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
   cmd->add_option("--moving-mm", st->moving_mm, "a vertex 'moves' where |G - F| exceeds this, mm")->capture_default_str();
   add_depth_options(*cmd, st->job.depth);
-  return {cmd, [&g, st] {
+  return {cmd, [&g, st, cmd] {
+    // These say how to read and align T: without --target, or the depth options without a depth
+    // image, they would be accepted and change nothing.
+    const std::string& T = st->job.target;
+    for (const char* option : {"--base-ref", "--base-target", "--align", "--align-points"})
+      if (cmd->count(option) > 0 && T.empty())
+        throw InputError(std::string(option) + " reads or aligns the target for the fit RMS, and there is no --target");
+    check_depth_options(*cmd, T);
     const Mesh R = read_mesh(st->result);
     const Mesh G = read_mesh(st->truth);
     check_same_topology(G, st->truth, R, st->result);

@@ -63,7 +63,7 @@ class Progress final : public Observer {
 
 }  // namespace
 
-void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
+void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
   cmd.add_option("-k,--iterations", s.iterations, "K, the number of iterations")->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--radius", s.radius, "D, the search radius, world units (default: --radius-edges mean edges of F)");
   cmd.add_option("--radius-edges", s.radius_edges, "D in mean edge lengths of F, when --radius is not given")
@@ -72,8 +72,12 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd.add_option("--step", s.step, "how far vertices go per iteration: linear (k/K), full, slides (the literal formula)")
       ->check(CLI::IsMember({"linear", "full", "slides"}))->capture_default_str();
-  cmd.add_option("--pull", s.pull, "where a pair pulls its vertex: point (to q) or plane (to q's tangent plane)")
-      ->check(CLI::IsMember({"point", "plane"}))->capture_default_str();
+  if (pull_auto) s.pull = "auto";
+  cmd.add_option("--pull", s.pull,
+                 std::string("where a pair pulls its vertex: point (to q) or plane (to q's tangent plane)") +
+                     (pull_auto ? "; auto: plane for a depth image, point for a cloud or mesh" : ""))
+      ->check(pull_auto ? CLI::IsMember({"auto", "point", "plane"}) : CLI::IsMember({"point", "plane"}))
+      ->capture_default_str();
   cmd.add_option("--guard-rings", s.guard_rings, "rings of neighbours the guard holds back with a crossing vertex")
       ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
@@ -82,6 +86,18 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s) {
       ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("--rms-every-iteration", s.rms_every_iteration,
                "measure the RMS distance to the target after every iteration, not only the last (reporting only)");
+  // D is one or the other: --radius-edges beside --radius would be accepted and change nothing.
+  cmd.parse_complete_callback([&cmd] {
+    if (cmd.count("--radius") > 0 && cmd.count("--radius-edges") > 0)
+      throw CLI::ValidationError("--radius-edges", "D is given by --radius, so --radius-edges cannot apply: give one of them");
+  });
+}
+
+void check_depth_options(const CLI::App& cmd, const std::string& target) {
+  for (const char* option : {"--camera", "--stride", "--depth-min", "--depth-max", "--roi"})
+    if (cmd.count(option) > 0 && extension(target) != ".png")
+      throw InputError(std::string(option) + " applies to a depth image (.png), and " +
+                       (target.empty() ? std::string("there is no --target") : target + " is not one"));
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {
@@ -145,10 +161,10 @@ Command add_transfer(CLI::App& app, Globals& g) {
            ->capture_default_str(),
        "it aligns the expression view onto the neutral one"}};
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
-  add_schedule_options(*cmd, st->job.schedule);
+  add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);
 
-  return {cmd, [&g, st, icp, neutral_only] {
+  return {cmd, [&g, st, cmd, icp, neutral_only] {
     JobOptions& job = st->job;
     // An option that cannot apply is refused, not dropped: the user expects it to change the run.
     if (!job.has_neutral())
@@ -156,6 +172,12 @@ Command add_transfer(CLI::App& app, Globals& g) {
         if (option->count() > 0)
           throw InputError(option->get_name() + " needs --target-neutral: " + what +
                            ", and without a neutral image there is a single fit");
+    // The depth options (and --camera) also read the neutral view, which may be the depth image.
+    check_depth_options(*cmd, extension(job.target) == ".png" || !job.has_neutral() ? job.target : job.target_neutral);
+    // A depth image sees its surface along the line of sight only, so a pair pulls along the
+    // normal there and does not slide the surface; a cloud or a mesh (the slides' example) is
+    // pulled to its points. Measured on the 12 shared targets: README, "How the defaults were chosen".
+    if (job.schedule.pull == "auto") job.schedule.pull = extension(job.target) == ".png" ? "plane" : "point";
     if (icp->count() > 0 && job.align == "none")
       throw InputError("--icp refines the alignment of T to F, and --align none asks for none: "
                        "give --align rigid or similarity, or drop --icp");

@@ -60,8 +60,11 @@ struct SequenceBench {
 };
 int bench_sequences(const Globals& g, const SequenceBench& opt);
 
-// Options shared by every command that runs transfers.
-void add_schedule_options(CLI::App& cmd, SchedulerOptions& s);
+// Options shared by every command that runs transfers. With `pull_auto`, --pull also takes (and
+// defaults to) auto, which the command resolves from its target.
+void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto = false);
 void add_depth_options(CLI::App& cmd, DepthOptions& d);
+// InputError naming --camera or a depth option of `cmd` given while `target` is not a depth image (.png).
+void check_depth_options(const CLI::App& cmd, const std::string& target);
 
 }  // namespace mimic::cli

@@ -8,7 +8,8 @@
 #
 #   bash scripts/bench_scaling.sh [CASE_DIR ...]      # default: every case in ../shared/data/faces
 #   env: BUILD (build folder, default build), OUT (default out/scaling), STEPS (default "0 1 2"),
-#        MIMIC_ARGS (extra transfer options, e.g. a --pipeline)
+#        MIMIC_ARGS (extra transfer options, e.g. a --pipeline), JSON (also write the rows to this
+#        file, e.g. docs/bench_scaling.json, from which scripts/readme_tables.py makes the README's table)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
@@ -18,6 +19,7 @@ MIMIC=$BUILD/mimic
 mkdir -p "$OUT"
 g++ -O2 -std=c++17 scripts/subdivide.cpp -lOpenMeshCore -o "$OUT/subdivide"
 cases=("$@")
+rows=()
 [ ${#cases[@]} -gt 0 ] || cases=(../shared/data/faces/c*/)
 
 echo "| case | vertices | wall (s) | peak (MB) | load | align | search | filter | deform | guard | measure | fit all (mm) | transfer moving (mm) |"
@@ -47,10 +49,18 @@ wall, kb = open(d + "/time.txt").read().split()[-2:]
 r = json.load(open(d + "/R.report.json"))
 ms = r["totals"]["ms"]
 fit, tr = json.load(open(d + "/fit.json")), json.load(open(d + "/transfer.json"))
+json.dump({"case": name, "vertices": r["inputs"]["vertices"], "wall_s": float(wall), "peak_mb": int(kb) / 1024,
+           "ms": ms, "fit_all_mm": fit["mean_mm"], "transfer_moving_mm": tr["moving_mean_mm"]},
+          open(d + "/row.json", "w"))
 cols = [name, str(r["inputs"]["vertices"]), "%.2f" % float(wall), "%.0f" % (int(kb) / 1024)]
 cols += ["%.0f" % ms[k] for k in ("load", "align", "search", "filter", "deform", "guard", "measure")]
 cols += ["%.2f" % fit["mean_mm"], "%.2f" % tr["moving_mean_mm"]]
 print("| " + " | ".join(cols) + " |")
 PY
+    rows+=("$d/row.json")
   done
 done
+if [ -n "${JSON:-}" ]; then
+  python3 -c 'import json, sys; json.dump({"rows": [json.load(open(f)) for f in sys.argv[2:]]}, open(sys.argv[1], "w"), indent=1)' \
+    "$JSON" "${rows[@]}"
+fi

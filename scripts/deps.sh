@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(
   cmake g++ make pkg-config
+  python3           # scripts/readme_tables.py: the README's tables from docs/*.json, checked by test.sh
   libopenmesh-dev   # half-edge mesh and its I/O
   libeigen3-dev     # dense and sparse linear algebra
   libflann-dev liblz4-dev  # kd-tree radius search (FLANN's C++ API needs lz4)

@@ -156,6 +156,48 @@ TEST_CASE("cli: options that cannot apply are errors naming the option and why, 
   CHECK(run_mimic(c.args("--icp 5")).code == 0);  // with an alignment to refine it applies
 }
 
+TEST_CASE("cli: --radius-edges beside --radius, and a depth image's options with a cloud, are errors, exit 2") {
+  const CliCase c;
+  // D is --radius or --radius-edges mean edges, never both (the grid case gives --radius).
+  expect_error(c.args("--radius-edges 2"), "--radius-edges: D is given by --radius, so --radius-edges cannot apply",
+               c.out);
+  // The depth image's options, with a cloud.
+  for (const std::string& opt : std::vector<std::string>{"--camera " + c.dir + "/camera.json", "--stride 2",
+                                                         "--depth-min 0.1", "--depth-max 2", "--roi 0 0 5 5"}) {
+    const std::string name = opt.substr(0, opt.find(' '));
+    expect_error(c.args(opt), name + " applies to a depth image (.png), and " + c.cloud + " is not one", c.out);
+  }
+}
+
+TEST_CASE("cli: eval and bench refuse options that cannot apply, naming them and why, exit 2, no output") {
+  const CliCase c;
+  const std::string json = c.dir + "/eval.json";
+  const std::string eval = "-q eval --result " + c.ref + " --truth " + c.ref + " --json " + json + " ";
+  REQUIRE(run_mimic(eval).code == 0);
+  std::remove(json.c_str());
+  // How to read and align T, without a T.
+  for (const std::string& opt : std::vector<std::string>{"--base-ref " + c.bref, "--base-target " + c.btgt,
+                                                         "--align none", "--align-points all"}) {
+    const std::string name = opt.substr(0, opt.find(' '));
+    expect_error(eval + opt, name + " reads or aligns the target for the fit RMS, and there is no --target", json);
+  }
+  expect_error(eval + "--stride 2", "--stride applies to a depth image (.png), and there is no --target", json);
+  // A still-case bench's options with --sequences, and a video bench's with --cases.
+  const std::string out = c.dir + "/bench";
+  for (const std::string& opt : std::vector<std::string>{"-p closest+laplacian", "--targets clean", "--transfer fit",
+                                                         "--align none", "--pull plane", "--no-guard", "-k 3"}) {
+    CAPTURE(opt);
+    expect_error("-q bench --sequences " + c.dir + " -o " + out + " " + opt,
+                 " applies to still cases (--cases), not to --sequences", out + ".json");
+  }
+  for (const std::string& opt : std::vector<std::string>{"--bases clean", "--depth clean", "--repeat 2",
+                                                         "--sequence-args x"}) {
+    const std::string name = opt.substr(0, opt.find(' '));
+    expect_error("-q bench --cases " + c.dir + " -o " + out + " " + opt,
+                 name + " applies to --sequences, not to still cases (--cases)", out + ".json");
+  }
+}
+
 TEST_CASE("cli: with --icp the report's base-point residual is the one of the transform it reports") {
   // The grid case's base points say T sits 0.28 below F, its surface says 0.3 above: ICP moves
   // T onto F, away from the base points' fit, by 0.58.

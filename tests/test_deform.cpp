@@ -133,7 +133,11 @@ TEST_CASE("deform: pulling one corner of a grid stretches its edges less with ar
   MESSAGE("corner pull, mean edge strain: arap " << sa << ", laplacian " << sl);
   CHECK(sa < sl);
   // Both still move the corner most of the way.
-  CHECK((a.row(corner).transpose() - cs.back().position).norm() < 0.5 * (P.row(corner).transpose() - cs.back().position).norm());
+  const double start = (P.row(corner).transpose() - cs.back().position).norm();
+  for (const auto& [name, R] : {std::pair<const char*, const Points&>{"arap", a}, {"laplacian", l}}) {
+    CAPTURE(name);
+    CHECK((R.row(corner).transpose() - cs.back().position).norm() < 0.5 * start);
+  }
 }
 
 TEST_CASE("deform: graph reproduces a rigid motion of its constraints and follows a smooth bend") {

@@ -97,21 +97,36 @@ TEST_CASE("faces: base points as pixels are looked up in the depth image") {
     pixels += std::to_string(525 * x / z + 319.5) + " " + std::to_string(525 * y / z + 239.5) + "\n";
   }
   write_file(d + "/pixels.txt", pixels);
-  const auto r = run_mimic(transfer_args(c, d + "/R.obj", c + "/B_expr_depth.png", c + "/camera.json", d + "/pixels.txt") +
-                           " -k 1");
-  CAPTURE(r.out);
-  CHECK(r.code == 0);
-  const auto rep = nlohmann::json::parse(read_file(d + "/R.report.json"));
-  CHECK(rep["inputs"]["base_points_usable"].get<int>() >= 30);
-  CHECK(rep["alignment"]["rms_after"].get<double>() < 0.01);  // as good as with the 3D points
+  auto run = [&](const std::string& name, const std::string& base_target) {
+    const auto r = run_mimic(transfer_args(c, d + "/" + name + ".obj", c + "/B_expr_depth.png", c + "/camera.json",
+                                           base_target) + " -k 1");
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    return nlohmann::json::parse(read_file(d + "/" + name + ".report.json"));
+  };
+  const auto by_pixel = run("pixels", d + "/pixels.txt"), by_point = run("points", c + "/B_landmarks.txt");
+  CHECK(by_pixel["inputs"]["base_points_usable"].get<int>() == by_point["inputs"]["base_points_usable"].get<int>());
+  // As good as the 3D points: the pixels' depth lookup lands within the depth's quantisation of
+  // the points, so both runs align T alike and end at nearly the same R. Measured: base-point
+  // residuals 6e-5 mm apart, R 0.025 mm apart on the mean and 3.1 mm at the one vertex most apart
+  // (where the two runs' pairs differ); asserted with margin.
+  const double rms_pixel = by_pixel["alignment"]["rms_after"], rms_point = by_point["alignment"]["rms_after"];
+  const mimic::Points R_pixel = mimic::read_mesh(d + "/pixels.obj").positions();
+  const mimic::Points R_point = mimic::read_mesh(d + "/points.obj").positions();
+  const Eigen::VectorXd apart = (R_pixel - R_point).rowwise().norm();
+  MESSAGE("base-point rms after alignment: pixels " << rms_pixel * 1000 << " mm, points " << rms_point * 1000
+          << " mm; R apart: mean " << apart.mean() * 1000 << " mm, max " << apart.maxCoeff() * 1000 << " mm");
+  CHECK(std::abs(rms_pixel - rms_point) < 1e-5);
+  CHECK(apart.mean() < 1e-4);
+  CHECK(apart.maxCoeff() < 6e-3);
 }
 
 TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face at under half of either baseline") {
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
-  const std::string c = faces + kCase, out = temp_dir() + "/bench";
+  const std::string c = faces + kCase, d = temp_dir(), out = d + "/bench";
   const auto r = run_mimic("-q bench --cases " + c + " --targets clean --pull plane --transfer displacement -o " + out +
-                           " -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
+                           " --keep " + d + "/runs -p closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(read_file(out + ".json"));
@@ -125,6 +140,27 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face at un
     MESSAGE("two fits, moving vertices: " << moving << " mm (do nothing " << nothing << ", identity gap " << gap << ")");
     CHECK(moving < 0.5 * std::min(nothing, gap));
     CHECK(row["transfer"]["self_intersections_introduced"] == 0);
+    // The fit columns judge the expression fit R1 (B's face) against B's truth, not R (A's face),
+    // and its RMS to T is the one the run measured, with T aligned as the run aligned it.
+    const std::string stem = d + "/runs/" + std::string(kCase + 1) + "-clean-0-0";
+    const auto truth = mimic::read_mesh(c + "/B_expr_groundtruth.obj").positions();
+    auto mean_mm = [&](const std::string& mesh) {
+      return 1000 * (mimic::read_mesh(mesh).positions() - truth).rowwise().norm().mean();
+    };
+    CHECK(row["fit"]["of"] == "R.fit_expression");
+    CHECK(row["fit"]["mean_mm"].get<double>() == doctest::Approx(mean_mm(stem + ".fit_expression.obj")).epsilon(1e-6));
+    CHECK(std::abs(row["fit"]["mean_mm"].get<double>() - mean_mm(stem + ".obj")) > 0.5);
+    const auto report = nlohmann::json::parse(read_file(stem + ".report.json"));
+    CHECK(row["fit"]["rms_mm"].get<double>() ==
+          doctest::Approx(1000 * report["totals"]["final_rms"].get<double>()).epsilon(1e-9));
+    // The markdown table has every phase the JSON has, the transfer's included.
+    const std::string md = read_file(out + ".md");
+    CHECK(contains(md, "| deform | guard | measure | transfer | total (ms) |"));
+    char cells[64];
+    std::snprintf(cells, sizeof cells, "| %.0f | %.0f | %.0f |", row["ms"]["guard"].get<double>(),
+                  row["ms"]["measure"].get<double>(), row["ms"]["transfer"].get<double>());
+    CHECK(contains(md, cells));
+    CHECK(row["ms"]["transfer"].get<double>() > 0);
   }
   CHECK(two_fit_rows == 1);
 }

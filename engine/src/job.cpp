@@ -357,7 +357,8 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
   j["pipeline"] = opt.pipeline.str();
   j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
-                   {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"guard", opt.schedule.guard}};
+                   {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
+                   {"guard", opt.schedule.guard}};
   j["alignment"] = alignment_json(in.alignment);
   j["warnings"] = in.warnings;
   json ms = {{"load", in.ms_load}, {"align", in.ms_align}};

@@ -1,0 +1,304 @@
+#!/usr/bin/env python3
+"""Writes the README's still-image bench tables from the bench JSON files in docs/.
+
+Each generated block in README.md sits between two HTML comments:
+
+    <!-- table: KIND FILE[:MODE] ... -->
+    ...generated, do not edit...
+    <!-- /table -->
+
+KIND says which table (see TABLES below); the files are `mimic bench ... -o docs/NAME` outputs.
+FILE:MODE picks one transfer mode of a file ("fit", "displacement", ...); without it, every mode.
+
+    python3 scripts/readme_tables.py           # rewrite README.md
+    python3 scripts/readme_tables.py --check   # exit 1 with a diff if README.md differs
+
+The section "## A performance: a depth video" is not this script's: a marker inside it is an error.
+Standard library only (Debian's python3).
+"""
+import difflib
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+NOT_OURS = "## A performance: a depth video"
+SEED = "ratio+crossing+laplacian"
+BLOCK = re.compile(r"(<!-- table: (?P<spec>[^>]*?) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
+
+# What each bench setting is by default, to label a file by what it changed.
+DEFAULTS = {"align": "rigid", "align_points": "auto", "iterations": 6, "radius": 0.0, "radius_edges": 1.5,
+            "relax": 2.0, "step": "linear", "pull": "auto", "guard": True, "guard_rings": 2,
+            "warm_start": True, "base_rings": 3}
+FLAGS = {"guard": "--no-guard", "warm_start": "--no-warm-start"}
+OPTION = {"iterations": "-k", "align_points": "--align-points"}
+
+
+def load(path):
+    try:
+        return json.loads((ROOT / path).read_text())
+    except (OSError, ValueError) as e:
+        sys.exit(f"{path}: {e}; make it with the command shown beside its table in README.md")
+
+
+class Bench:
+    def __init__(self, arg):
+        path, _, mode = arg.partition(":")
+        self.name = path
+        data = load(path)
+        self.settings = data.get("settings", {})
+        self.baselines = data.get("baselines_mm", {})
+        self.rows = [r for r in data["rows"] if "error" not in r]
+        self.failed = [r for r in data["rows"] if "error" in r]
+        if self.failed:
+            sys.exit(f"{path}: {len(self.failed)} failed run(s); re-run the bench before tabulating it")
+        self.runs = [r for r in self.rows if r["mode"] != "-" and (not mode or r["mode"] == mode)]
+        if not self.runs:
+            sys.exit(f"{arg}: no runs" + (f" with mode {mode}" if mode else ""))
+        self.nothing = [r for r in self.rows if r["mode"] == "-"]
+
+    def label(self):
+        """The bench options that differ from the defaults (the seed pipeline included), e.g.
+        `--pull point`; 'defaults' if none."""
+        parts = []
+        for key, default in DEFAULTS.items():
+            value = self.settings.get(key, default)
+            if value == default or (key == "radius" and not value):
+                continue
+            if key in FLAGS:
+                parts.append(FLAGS[key])
+            elif key == "radius_edges" and self.settings.get("radius"):
+                continue
+            else:
+                parts.append(f"{OPTION.get(key, '--' + key.replace('_', '-'))} {value:g}"
+                             if isinstance(value, float) else f"{OPTION.get(key, '--' + key.replace('_', '-'))} {value}")
+        pipelines = sorted({r["pipeline"] for r in self.runs})
+        if pipelines != [SEED]:
+            parts = [f"-p {p}" for p in pipelines] + parts
+        return "`" + " ".join(parts) + "`" if parts else "defaults"
+
+
+def f2(x):
+    return "–" if x is None else f"{x:.2f}"
+
+
+def f0(x):
+    return "–" if x is None else f"{x:.0f}"
+
+
+def short(case):
+    return re.sub(r"_A-id\d+_B-id\d+$", "", case)
+
+
+def mean(values):
+    values = list(values)
+    return sum(values) / len(values) if values else None
+
+
+def fit_rms(r):
+    return r["fit"].get("rms_mm", r["transfer"].get("fit_rms_mm"))
+
+
+def moving(r):
+    return r["transfer"]["moving_mean_mm"]
+
+
+def table(header, rows):
+    out = "| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n"
+    return out + "".join("| " + " | ".join(row) + " |\n" for row in rows)
+
+
+def pipeline_label(r):
+    p = r["pipeline"] + (" (seed)" if r["pipeline"] == SEED else "")
+    return p if r["mode"] in ("fit", "-") else f"{p} => {r['mode']}"
+
+
+def means(args):
+    """Means per target kind and pipeline (and transfer mode), do nothing first; bold: the best
+    of each error column and of the wall time per target kind, do nothing aside."""
+    b = Bench(args[0])
+    groups = {}
+    for r in b.nothing + b.runs:
+        groups.setdefault((r["target"], r["mode"] == "-", pipeline_label(r)), []).append(r)
+    cols = [("transfer all", lambda r: r["transfer"]["mean_mm"], f2), ("transfer moving", moving, f2),
+            ("fit all", lambda r: r["fit"]["mean_mm"], f2), ("fit rms", fit_rms, f2),
+            ("new self-x", lambda r: r["transfer"]["self_intersections_introduced"], lambda x: f"{x:.0f}"),
+            ("wall (ms)", lambda r: r["wall_ms"], f0)]
+    kinds = sorted({k[0] for k in groups})
+    values = {key: [mean(get(r) for r in rs) if name != "new self-x" else sum(get(r) for r in rs)
+                    for name, get, _ in cols] for key, rs in groups.items()}
+    rows = []
+    for kind in kinds:
+        keys = [k for k in groups if k[0] == kind]
+        keys.sort(key=lambda k: (not k[1], [g for g in groups].index(k)))
+        runs = [k for k in keys if not k[1]]
+        for key in keys:
+            cells = [kind, "do-nothing" if key[1] else key[2]]
+            for c, (name, _, fmt) in enumerate(cols):
+                v = values[key][c]
+                if key[1] and name == "wall (ms)":
+                    cells.append("–")
+                    continue
+                text = fmt(v)
+                if (not key[1] and len(runs) > 1 and name not in ("new self-x", "fit rms")
+                        and v == min(values[k][c] for k in runs)):
+                    text = f"**{text}**"
+                cells.append(text)
+            rows.append(cells)
+    return table(["T", "pipeline"] + [c[0] for c in cols], rows)
+
+
+def seed_cases(args):
+    """One row per case and target: the fit and the transfer against doing nothing and the identity gap."""
+    b = Bench(args[0])
+    nothing = {(r["case"], r["target"]): r for r in b.nothing}
+    rows = []
+    for r in b.runs:
+        n = nothing[(r["case"], r["target"])]
+        gap = b.baselines.get(r["case"], {}).get("identity_gap_active", {}).get("mean")
+        rows.append([short(r["case"]), r["target"], f"{f2(r['fit']['mean_mm'])} / {f2(n['fit']['mean_mm'])}",
+                     f"{f2(moving(r))} / {f2(moving(n))} / {f2(gap)}",
+                     str(r["transfer"]["self_intersections_introduced"]), str(r["transfer"]["flipped_triangles"]),
+                     f0(r["wall_ms"])])
+    return table(["case", "T", "fit all: seed / do-nothing (mm)",
+                  "transfer moving: seed / do-nothing / identity gap (mm)", "new self-x", "flips", "wall (ms)"], rows)
+
+
+def variants(args):
+    """Means over every run of each file (all cases, clean and noisy), one row per file, labelled by
+    the options it changed from the defaults."""
+    rows = []
+    for arg in args:
+        b = Bench(arg)
+        rows.append([b.label(), str(len(b.runs)), f2(mean(r["fit"]["mean_mm"] for r in b.runs)),
+                     f2(mean(fit_rms(r) for r in b.runs)), f2(mean(moving(r) for r in b.runs)),
+                     str(sum(r["transfer"]["flipped_triangles"] for r in b.runs)),
+                     str(sum(r["transfer"]["self_intersections_introduced"] for r in b.runs)),
+                     f0(mean(r["wall_ms"] for r in b.runs))])
+    return table(["options", "runs", "fit all (mm)", "fit rms (mm)", "transfer moving (mm)", "flips",
+                  "new self-x", "wall (ms)"], rows)
+
+
+def cases_compare(args):
+    """Every case and target of two or more benches side by side: fit all and transfer moving."""
+    benches = [Bench(a) for a in args]
+    names = " / ".join(b.label() for b in benches)
+    index = [{(r["case"], r["target"]): r for r in b.runs} for b in benches]
+    rows = []
+    for key in index[0]:
+        rs = [ix.get(key) for ix in index]
+        rows.append([short(key[0]), key[1], " / ".join(f2(r["fit"]["mean_mm"]) if r else "–" for r in rs),
+                     " / ".join(f2(moving(r)) if r else "–" for r in rs)])
+    rows.append(["mean", "", " / ".join(f2(mean(r["fit"]["mean_mm"] for r in b.runs)) for b in benches),
+                 " / ".join(f2(mean(moving(r) for r in b.runs)) for b in benches)])
+    return table(["case", "T", f"fit all: {names} (mm)", f"transfer moving: {names} (mm)"], rows)
+
+
+def transfer(args):
+    """Two fits against the baselines and the seed's single fit, moving vertices, per case."""
+    b, seed = Bench(args[0]), Bench(args[1])
+    modes = [m for m in dict.fromkeys(r["mode"] for r in b.runs) if m != "fit"]
+    cell = {(r["case"], r["target"], r["mode"]): moving(r) for r in b.runs}
+    seed_cell = {(r["case"], r["target"]): moving(r) for r in seed.runs}
+    nothing = {r["case"]: moving(r) for r in b.nothing}
+    cases = list(dict.fromkeys(r["case"] for r in b.runs))
+    rows, sums, lows = [], {}, []
+
+    def add(col, v):
+        sums.setdefault(col, []).append(v)
+        return v
+
+    for c in cases:
+        gap = b.baselines[c]["identity_gap_active"]["mean"]
+        low = min(nothing[c], gap)
+        lows.append(low)
+        row = [short(c), f2(add(0, nothing[c])), f2(add(1, gap))]
+        for i, m in enumerate(modes):
+            pair = []
+            for k, kind in enumerate(("clean", "noisy")):
+                v = add((m, kind), cell[(c, kind, m)])
+                pair.append(f"**{f2(v)}**" if v < low and i == 0 else f2(v))
+            row.append(" / ".join(pair))
+        row.append(f2(add("seed", seed_cell[(c, "clean")])))
+        rows.append(row)
+    row = ["mean", f2(mean(sums[0])), f2(mean(sums[1]))]
+    for i, m in enumerate(modes):
+        row.append(" / ".join(f"**{f2(v)}**" if v < mean(lows) and i == 0 else f2(v)
+                              for v in (mean(sums[(m, kind)]) for kind in ("clean", "noisy"))))
+    row.append(f2(mean(sums["seed"])))
+    rows.append(row)
+    header = ["case", "do nothing", "identity gap"] + [
+        ("two fits => " if i == 0 else "=> ") + f"{m}, clean / noisy" for i, m in enumerate(modes)] + ["one fit (seed), clean"]
+    return table(header, rows)
+
+
+def phases(args):
+    """Mean ms per phase of each file's runs (FILE:MODE), from the reports' totals, and the whole
+    process's wall time and peak memory."""
+    benches = [Bench(a) for a in args]
+    keys = ["load", "align", "search", "filter", "deform", "guard", "measure", "transfer"]
+    rows = [[k] + [f0(mean(r["ms"].get(k, 0.0) for r in b.runs)) for b in benches] for k in keys]
+    rows.append(["sum of the phases"] + [f0(mean(sum(r["ms"].get(k, 0.0) for k in keys) for r in b.runs))
+                                         for b in benches])
+    rows.append(["whole process, wall"] + [f0(mean(r["wall_ms"] for r in b.runs)) for b in benches])
+    rows.append(["peak memory (MB)"] + [f0(max(r["peak_mb"] for r in b.runs)) for b in benches])
+    header = ["phase (ms)"] + [f"{b.name}" + (f" ({b.runs[0]['mode']})" if ":" in a else "")
+                               for a, b in zip(args, benches)]
+    return table(header, rows)
+
+
+def scaling(args):
+    """One fit against the mesh size, from `JSON=FILE bash scripts/bench_scaling.sh`: the whole
+    process's wall time (and its ratio to the case's smallest mesh), peak memory, the phases."""
+    rows, first = [], {}
+    for r in load(args[0])["rows"]:
+        base = first.setdefault(r["case"], r)
+        rows.append([f"{r['vertices']:,}", f2(r["wall_s"]), f"{r['wall_s'] / base['wall_s']:.1f}",
+                     f0(r["peak_mb"])] + [f0(r["ms"].get(k, 0.0)) for k in ("load", "search", "deform", "guard", "measure")]
+                    + [f2(r["fit_all_mm"]), f2(r["transfer_moving_mm"])])
+    return table(["vertices", "wall (s)", "× smallest", "peak (MB)", "load", "search", "deform", "guard", "measure",
+                  "fit all (mm)", "transfer moving (mm)"], rows)
+
+
+TABLES = {"means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
+          "transfer": transfer, "phases": phases, "scaling": scaling}
+
+
+def render(text):
+    start = text.find(NOT_OURS)
+    end = text.find("\n## ", start + 1) if start >= 0 else -1
+    out, pos = [], 0
+    for m in BLOCK.finditer(text):
+        if start >= 0 and start <= m.start() and (end < 0 or m.start() < end):
+            sys.exit(f"README.md: a table marker inside '{NOT_OURS}', which this script leaves alone")
+        kind, *args = m.group("spec").split()
+        if kind not in TABLES or not args:
+            sys.exit(f"README.md: unknown table '{m.group('spec')}' (kinds: {', '.join(TABLES)})")
+        out += [text[pos:m.start()], m.group(1), TABLES[kind](args), m.group(4)]
+        pos = m.end()
+    out.append(text[pos:])
+    return "".join(out)
+
+
+def main():
+    check = sys.argv[1:] == ["--check"]
+    if sys.argv[1:] not in ([], ["--check"]):
+        sys.exit("usage: readme_tables.py [--check]")
+    old = README.read_text()
+    new = render(old)
+    if not check:
+        if new != old:
+            README.write_text(new)
+        return 0
+    if new == old:
+        return 0
+    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), "README.md",
+                                               "README.md as scripts/readme_tables.py writes it"))
+    print("README.md's tables differ from docs/*.json: run python3 scripts/readme_tables.py", file=sys.stderr)
+    return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
