@@ -59,9 +59,13 @@ class Bench:
             sys.exit(f"{arg}: no runs" + (f" with mode {mode}" if mode else ""))
         self.nothing = [r for r in self.rows if r["mode"] == "-"]
 
-    def label(self):
+    def label(self, base=None):
         """The bench options that differ from the defaults (the seed pipeline included), e.g.
-        `--pull point`; 'defaults' if none."""
+        `--pull point`; 'defaults' if none. With `base` (a Bench), those that differ from its."""
+        parts = [p for p in self.options() if base is None or p not in base.options()]
+        return "`" + " ".join(parts) + "`" if parts else "defaults"
+
+    def options(self):
         parts = []
         for key, default in DEFAULTS.items():
             value = self.settings.get(key, default)
@@ -77,7 +81,10 @@ class Bench:
         pipelines = sorted({r["pipeline"] for r in self.runs})
         if pipelines != [SEED]:
             parts = [f"-p {p}" for p in pipelines] + parts
-        return "`" + " ".join(parts) + "`" if parts else "defaults"
+        modes = sorted({r["mode"] for r in self.runs})
+        if modes != ["fit"]:
+            parts += [f"--transfer {m}" for m in modes]
+        return parts
 
 
 def f2(x):
@@ -132,7 +139,7 @@ def means(args):
     rows = []
     for kind in kinds:
         keys = [k for k in groups if k[0] == kind]
-        keys.sort(key=lambda k: (not k[1], [g for g in groups].index(k)))
+        keys.sort(key=lambda k: (not k[1], list(groups).index(k)))
         runs = [k for k in keys if not k[1]]
         for key in keys:
             cells = [kind, "do-nothing" if key[1] else key[2]]
@@ -167,17 +174,21 @@ def seed_cases(args):
 
 
 def variants(args):
-    """Means over every run of each file (all cases, clean and noisy), one row per file, labelled by
-    the options it changed from the defaults."""
-    rows = []
+    """Means over every run of each file (all cases, clean and noisy), one row per file: the first
+    labelled by the options it changed from the defaults, the others by those they changed from it."""
+    rows, first = [], None
     for arg in args:
         b = Bench(arg)
-        rows.append([b.label(), str(len(b.runs)), f2(mean(r["fit"]["mean_mm"] for r in b.runs)),
-                     f2(mean(fit_rms(r) for r in b.runs)), f2(mean(moving(r) for r in b.runs)),
+        label = b.label(first)
+        first = first or b
+        by_kind = " / ".join(f2(mean(moving(r) for r in b.runs if r["target"] == k)) for k in ("clean", "noisy"))
+        rows.append([label, str(len(b.runs)), f2(mean(r["fit"]["mean_mm"] for r in b.runs)),
+                     f2(mean(fit_rms(r) for r in b.runs)), f2(mean(moving(r) for r in b.runs)), by_kind,
                      str(sum(r["transfer"]["flipped_triangles"] for r in b.runs)),
                      str(sum(r["transfer"]["self_intersections_introduced"] for r in b.runs)),
                      f0(mean(r["wall_ms"] for r in b.runs))])
-    return table(["options", "runs", "fit all (mm)", "fit rms (mm)", "transfer moving (mm)", "flips",
+    return table(["options", "runs", "fit all (mm)", "fit rms (mm)", "transfer moving (mm)",
+                  "transfer moving, clean / noisy (mm)", "flips",
                   "new self-x", "wall (ms)"], rows)
 
 

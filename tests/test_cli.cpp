@@ -47,6 +47,13 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(report["iterations"][0]["k"] == 0);
   CHECK(report["iterations"][0]["ms"]["deform"].get<double>() > 0);
   CHECK(report["iterations"][0].contains("held_back"));
+  // The totals' phases are the sums over every iteration, the warm start included.
+  for (const char* phase : {"search", "filter", "deform", "guard", "measure"}) {
+    double sum = 0;
+    for (const auto& it : report["iterations"]) sum += it["ms"][phase].get<double>();
+    CAPTURE(phase);
+    CHECK(report["totals"]["ms"][phase].get<double>() == doctest::Approx(sum).epsilon(1e-12));
+  }
   const auto& last = report["iterations"].back();
   CHECK(last["pairs_kept"].get<int>() > 50);
   CHECK(last.contains("unmatched"));
