@@ -12,10 +12,12 @@ FILE:MODE picks one transfer mode of a file ("fit", "displacement", ...); withou
 
     python3 scripts/readme_tables.py           # rewrite README.md
     python3 scripts/readme_tables.py --check   # exit 1 with a diff if README.md differs
+    python3 scripts/readme_tables.py [--check] --readme OTHER.md   # another copy (tests)
 
 The section "## A performance: a depth video" is not this script's: a marker inside it is an error.
 Standard library only (Debian's python3).
 """
+import argparse
 import difflib
 import json
 import re
@@ -294,20 +296,22 @@ def render(text):
 
 
 def main():
-    check = sys.argv[1:] == ["--check"]
-    if sys.argv[1:] not in ([], ["--check"]):
-        sys.exit("usage: readme_tables.py [--check]")
-    old = README.read_text()
+    parser = argparse.ArgumentParser(description="Writes the README's still-image tables from docs/*.json.")
+    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 with a diff if it differs")
+    parser.add_argument("--readme", type=Path, default=README, help="the file to render (default: README.md)")
+    opt = parser.parse_args()
+    check, readme = opt.check, opt.readme
+    old = readme.read_text()
     new = render(old)
     if not check:
         if new != old:
-            README.write_text(new)
+            readme.write_text(new)
         return 0
     if new == old:
         return 0
-    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), "README.md",
-                                               "README.md as scripts/readme_tables.py writes it"))
-    print("README.md's tables differ from docs/*.json: run python3 scripts/readme_tables.py", file=sys.stderr)
+    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), str(readme),
+                                               f"{readme} as scripts/readme_tables.py writes it"))
+    print(f"{readme}'s tables differ from docs/*.json: run python3 scripts/readme_tables.py", file=sys.stderr)
     return 1
 
 

@@ -17,5 +17,9 @@ add_dependencies(mimic_tests mimic)
 include(doctest)
 doctest_discover_tests(mimic_tests PROPERTIES SKIP_REGULAR_EXPRESSION "${MIMIC_SKIP_MARK}")
 
+# The README's still-image tables against docs/*.json, as CI checks them (scripts/readme_tables.py).
+add_test(NAME "readme: its tables are what scripts/readme_tables.py writes, and a drifted figure fails --check"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_tables_test.sh)
+
 # Plugins from outside: examples/plugin built against this build tree and a staged install.
 add_subdirectory(plugin)

@@ -58,6 +58,8 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(last["pairs_kept"].get<int>() > 50);
   CHECK(last.contains("unmatched"));
   CHECK(last["ms"].contains("deform"));
+  // --pull auto pulls a cloud's pairs to its points; the report says which pull ran.
+  CHECK(report["schedule"]["pull"] == "point");
   // The RMS is measured at the last iteration only, unless asked for at every one.
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].get<double>() > 0);

@@ -106,6 +106,7 @@ TEST_CASE("faces: base points as pixels are looked up in the depth image") {
   };
   const auto by_pixel = run("pixels", d + "/pixels.txt"), by_point = run("points", c + "/B_landmarks.txt");
   CHECK(by_pixel["inputs"]["base_points_usable"].get<int>() == by_point["inputs"]["base_points_usable"].get<int>());
+  CHECK(by_point["schedule"]["pull"] == "plane");  // --pull auto on a depth image
   // As good as the 3D points: the pixels' depth lookup lands within the depth's quantisation of
   // the points, so both runs align T alike and end at nearly the same R. Measured: base-point
   // residuals 6e-5 mm apart, R 0.025 mm apart on the mean and 3.1 mm at the one vertex most apart
