@@ -62,10 +62,12 @@ target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRAR
 # ---- the command line --------------------------------------------------------
 # librsvg renders the SVG pictures to PNG in-process (mimic picture -o x.png).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(RSVG REQUIRED IMPORTED_TARGET librsvg-2.0)
+pkg_check_modules(RSVG REQUIRED librsvg-2.0)
 file(GLOB MIMIC_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mimic ${MIMIC_CLI_SOURCES})
-target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::RSVG)
+target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# librsvg's headers only: cli/svg_png.cpp opens the library when a PNG is asked for.
+target_include_directories(mimic PRIVATE ${RSVG_INCLUDE_DIRS})
 # The page `mimic view` writes: viewer/src and three.js (npm, installed by scripts/deps.sh),
 # bundled by esbuild into one script and built into mimic, so the page needs no network.
 set(MIMIC_VIEWER ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
