@@ -145,12 +145,13 @@ Command add_bench(CLI::App& app, Globals& g) {
   still_only.assign(all.begin() + before_still, all.end());
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit")->capture_default_str();
 
-  return {cmd, [&g, st, cases, seqs, sequence_only, still_only] {
+  return {cmd, [&g, st, cmd, cases, seqs, sequence_only, still_only] {
     if (!seqs->count() && !cases->count()) throw InputError("bench needs --cases or --sequences");
     for (const CLI::Option* o : seqs->count() ? still_only : sequence_only)
       if (o->count() > 0)
         throw InputError(o->get_name() + (seqs->count() ? " applies to still cases (--cases), not to --sequences"
                                                         : " applies to --sequences, not to still cases (--cases)"));
+    check_align_points(*cmd, st->align);
     if (seqs->count()) {
       st->seq.out = st->out, st->seq.keep = st->keep, st->seq.unit_mm = st->unit_mm;
       return bench_sequences(g, st->seq);
@@ -205,7 +206,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
           args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
                                    "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", p,
-                                   "--align", st->align, "--align-points", st->align_points, "-o", stem + ".obj", "-k",
+                                   "--align", st->align, "-o", stem + ".obj", "-k",
                                    std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
                                    "--step", st->schedule.step});
           if (t != "fit")
@@ -214,7 +215,10 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (!st->schedule.guard) args.push_back("--no-guard");
           if (!st->schedule.warm_start) args.push_back("--no-warm-start");
           args.insert(args.end(), {"--base-rings", std::to_string(st->schedule.base_rings)});
-          args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings), "--pull", st->schedule.pull});
+          args.insert(args.end(), {"--pull", st->schedule.pull});
+          // Only what applies: the child refuses options that cannot (see 'mimic transfer').
+          if (st->align != "none") args.insert(args.end(), {"--align-points", st->align_points});
+          if (st->schedule.guard) args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings)});
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
           else args.insert(args.end(), {"--radius-edges", std::to_string(st->schedule.radius_edges)});
           if (st->schedule.rms_every_iteration) args.push_back("--rms-every-iteration");

@@ -66,6 +66,7 @@ Command add_eval(CLI::App& app, Globals& g) {
       if (cmd->count(option) > 0 && T.empty())
         throw InputError(std::string(option) + " reads or aligns the target for the fit RMS, and there is no --target");
     check_depth_options(*cmd, T);
+    check_align_points(*cmd, st->job.align);
     const Mesh R = read_mesh(st->result);
     const Mesh G = read_mesh(st->truth);
     check_same_topology(G, st->truth, R, st->result);

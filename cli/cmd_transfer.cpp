@@ -86,11 +86,18 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
       ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("--rms-every-iteration", s.rms_every_iteration,
                "measure the RMS distance to the target after every iteration, not only the last (reporting only)");
-  // D is one or the other: --radius-edges beside --radius would be accepted and change nothing.
+  // Each of these pairs would accept its second option and change nothing.
   cmd.parse_complete_callback([&cmd] {
     if (cmd.count("--radius") > 0 && cmd.count("--radius-edges") > 0)
       throw CLI::ValidationError("--radius-edges", "D is given by --radius, so --radius-edges cannot apply: give one of them");
+    if (cmd.count("--no-guard") > 0 && cmd.count("--guard-rings") > 0)
+      throw CLI::ValidationError("--guard-rings", "says how far the guard holds back, and --no-guard switches it off");
   });
+}
+
+void check_align_points(const CLI::App& cmd, const std::string& align) {
+  if (cmd.count("--align-points") > 0 && align == "none")
+    throw InputError("--align-points picks the base points the alignment uses, and --align none asks for none");
 }
 
 void check_depth_options(const CLI::App& cmd, const std::string& target) {
@@ -178,6 +185,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
     // normal there and does not slide the surface; a cloud or a mesh (the slides' example) is
     // pulled to its points. Measured on the 12 shared targets: README, "How the defaults were chosen".
     if (job.schedule.pull == "auto") job.schedule.pull = extension(job.target) == ".png" ? "plane" : "point";
+    check_align_points(*cmd, job.align);
     if (icp->count() > 0 && job.align == "none")
       throw InputError("--icp refines the alignment of T to F, and --align none asks for none: "
                        "give --align rigid or similarity, or drop --icp");

@@ -66,5 +66,7 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto = f
 void add_depth_options(CLI::App& cmd, DepthOptions& d);
 // InputError naming --camera or a depth option of `cmd` given while `target` is not a depth image (.png).
 void check_depth_options(const CLI::App& cmd, const std::string& target);
+// InputError if `cmd` was given --align-points while `align` is none.
+void check_align_points(const CLI::App& cmd, const std::string& align);
 
 }  // namespace mimic::cli

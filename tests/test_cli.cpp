@@ -165,11 +165,16 @@ TEST_CASE("cli: options that cannot apply are errors naming the option and why, 
   CHECK(run_mimic(c.args("--icp 5")).code == 0);  // with an alignment to refine it applies
 }
 
-TEST_CASE("cli: --radius-edges beside --radius, and a depth image's options with a cloud, are errors, exit 2") {
+TEST_CASE("cli: --radius-edges beside --radius, --guard-rings without the guard, --align-points without an "
+          "alignment, and a depth image's options with a cloud, are errors, exit 2") {
   const CliCase c;
   // D is --radius or --radius-edges mean edges, never both (the grid case gives --radius).
   expect_error(c.args("--radius-edges 2"), "--radius-edges: D is given by --radius, so --radius-edges cannot apply",
                c.out);
+  expect_error(c.args("--no-guard --guard-rings 1"),
+               "--guard-rings: says how far the guard holds back, and --no-guard switches it off", c.out);
+  expect_error(c.args("--align none --align-points all"),
+               "--align-points picks the base points the alignment uses, and --align none asks for none", c.out);
   // The depth image's options, with a cloud.
   for (const std::string& opt : std::vector<std::string>{"--camera " + c.dir + "/camera.json", "--stride 2",
                                                          "--depth-min 0.1", "--depth-max 2", "--roi 0 0 5 5"}) {
@@ -199,6 +204,8 @@ TEST_CASE("cli: eval and bench refuse options that cannot apply, naming them and
     expect_error("-q bench --sequences " + c.dir + " -o " + out + " " + opt,
                  " applies to still cases (--cases), not to --sequences", out + ".json");
   }
+  expect_error("-q bench --cases " + c.dir + " -o " + out + " --align none --align-points all",
+               "--align-points picks the base points the alignment uses, and --align none asks for none", out + ".json");
   for (const std::string& opt : std::vector<std::string>{"--bases clean", "--depth clean", "--repeat 2",
                                                          "--sequence-args x"}) {
     const std::string name = opt.substr(0, opt.find(' '));
