@@ -10,6 +10,26 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# ASan + UBSan over everything this project compiles (scripts/test.sh --sanitize builds this
+# into build-asan). No recovery: a sanitizer report fails the test that triggered it.
+option(MIMIC_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(MIMIC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+
+# libFuzzer targets under fuzz/ (scripts/fuzz.sh builds them into build-fuzz with clang).
+# Everything is compiled with coverage instrumentation and ASan + UBSan, so a finding inside the
+# engine is seen where it happens; the normal GCC build is unaffected.
+option(MIMIC_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(MIMIC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MIMIC_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Every dependency is a Debian package (scripts/deps.sh installs them); nothing is downloaded.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
@@ -114,6 +134,10 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/mimicConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/mimicConfig.cmake ${PROJECT_BINARY_DIR}/mimicConfigVersion.cmake
   DESTINATION ${MIMIC_CMAKE_DIR})
+
+if(MIMIC_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # ---- tests -------------------------------------------------------------------
 include(CTest)

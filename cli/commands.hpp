@@ -60,6 +60,14 @@ struct SequenceBench {
 };
 int bench_sequences(const Globals& g, const SequenceBench& opt);
 
+// --threads, --quiet and --verbose, into `g`: on the app, and on each subcommand so that they
+// may come before or after it.
+inline void add_global_options(CLI::App& app, Globals& g) {
+  app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(kNonNegative);
+  app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", g.verbose, "more detail on stderr");
+}
+
 // Options shared by every command that runs transfers. With `pull_auto`, --pull also takes (and
 // defaults to) auto, which the command resolves from its target.
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto = false);

@@ -83,9 +83,7 @@ int main(int argc, char** argv) {
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};
   app.require_subcommand(1);
-  app.add_option("--threads", g.threads, "worker threads (0: all cores)")->check(cli::kNonNegative);
-  app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
-  app.add_flag("-v,--verbose", g.verbose, "more detail on stderr");
+  cli::add_global_options(app, g);
   std::vector<std::string> plugins;
   app.add_option("--plugin", plugins,
                  "load strategies from a plugin library (repeatable); MIMIC_PLUGIN_PATH lists more, "
@@ -95,7 +93,11 @@ int main(int argc, char** argv) {
   std::vector<cli::Command> commands;
   try {
     register_builtin_plugins(g.registry);
-    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture, cli::add_view}) commands.push_back(add(app, g));
+    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture, cli::add_view}) {
+      commands.push_back(add(app, g));
+      // Users put these after the subcommand by habit (`mimic transfer ... --quiet`).
+      cli::add_global_options(*commands.back().app, g);
+    }
   } catch (const std::exception& e) {
     std::cerr << "mimic: internal error: " << e.what() << "\n";
     return 1;

@@ -17,6 +17,7 @@ packages=(
   librsvg2-dev      # librsvg: the SVG pictures rendered to PNG in-process (mimic picture -o x.png)
   librsvg2-bin      # rsvg-convert: SVG snapshots to PNG (docs only)
   chromium          # the viewer's test: the page in a real, headless browser
+  clang libclang-rt-14-dev libomp-dev  # libFuzzer targets (scripts/fuzz.sh): clang, its sanitizer runtimes, its OpenMP
 )
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"

@@ -13,6 +13,8 @@ target_compile_definitions(mimic_tests PRIVATE
   MIMIC_SHARED_DIR="${MIMIC_SHARED_DIR}"
   MIMIC_SKIP_MARK="${MIMIC_SKIP_MARK}"
   MIMIC_EXE="$<TARGET_FILE:mimic>")
+# tests/test_hostile.cpp replays the fuzz targets' seeds and kept findings through fuzz/targets.hpp.
+target_include_directories(mimic_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 add_dependencies(mimic_tests mimic)
 include(doctest)
 doctest_discover_tests(mimic_tests PROPERTIES SKIP_REGULAR_EXPRESSION "${MIMIC_SKIP_MARK}")

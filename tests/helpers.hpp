@@ -2,6 +2,7 @@
 // Small builders shared by the tests.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -109,6 +110,18 @@ inline RunResult run_mimic(const std::string& args, const std::string& env = "")
 }
 
 inline bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// `mimic args` fails as bad input should: exit 2, one short message holding `needle`, and no
+// file at `out`.
+inline void expect_error(const std::string& args, const std::string& needle, const std::string& out) {
+  CAPTURE(args);
+  const auto r = run_mimic(args);
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, needle));
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 3);  // one clear message, not a dump
+  CHECK_FALSE(exists(out));
+}
 
 // The message of the InputError `f` throws; fails the check (and returns "") if it throws none.
 template <class F>

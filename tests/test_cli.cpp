@@ -19,16 +19,7 @@ using mimic::test::read_file;
 namespace {
 
 using CliCase = mimic::test::GridCase;
-
-void expect_error(const std::string& args, const std::string& needle, const std::string& out) {
-  CAPTURE(args);
-  const auto r = run_mimic(args);
-  CAPTURE(r.out);
-  CHECK(r.code == 2);
-  CHECK(r.out.find(needle) != std::string::npos);
-  CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 3);  // one clear message, not a dump
-  CHECK_FALSE(exists(out));
-}
+using mimic::test::expect_error;
 
 }  // namespace
 
@@ -77,6 +68,20 @@ TEST_CASE("cli: progress is one line per iteration on stderr, listing unmatched 
   CHECK(r.code == 0);
   for (int k = 1; k <= 6; ++k) CHECK(r.out.find("iteration " + std::to_string(k) + "/6") != std::string::npos);
   CHECK(r.out.find("no correspondence:") != std::string::npos);
+}
+
+TEST_CASE("cli: --quiet, --verbose and --threads may also come after the subcommand") {
+  CliCase c;
+  const std::string a = c.args().substr(3);  // without the leading -q
+  auto r = run_mimic(a + " --quiet --threads 1");
+  CAPTURE(r.out);
+  CHECK(r.code == 0);
+  CHECK_FALSE(contains(r.out, "iteration"));  // quiet: no progress at all
+  r = run_mimic(a + " -q --verbose --threads=2");
+  CHECK(r.code == 0);
+  CHECK(run_mimic("list deformation --verbose").code == 0);
+  std::remove(c.out.c_str());
+  expect_error(a + " --threads -1", "--threads: must not be negative (got -1)", c.out);
 }
 
 TEST_CASE("cli: list shows the seed strategies with parameters; --help works everywhere") {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -14,10 +15,10 @@ namespace mimic {
 
 namespace {
 
-// Largest accepted image: a corrupt header must not make us allocate gigabytes before libpng
-// notices the data is missing. Real depth sensors are far below both bounds.
-constexpr int kMaxSide = 1 << 15;
-constexpr long long kMaxPixels = 1LL << 26;  // 128 MB of uint16
+// Largest accepted image (README, "Limits"): a corrupt header must not make us allocate
+// gigabytes before libpng notices the data is missing. Real depth sensors are far below both.
+constexpr int kMaxSide = 16384;
+constexpr long long kMaxPixels = 1LL << 26;  // 128 MB of uint16, 8192 x 8192
 
 std::string dims(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
@@ -106,7 +107,9 @@ bool png_read_header(PngRead& r) {
   if (setjmp(png_jmpbuf(r.png))) return false;
   png_init_io(r.png, r.file);
   png_set_sig_bytes(r.png, 8);
-  png_set_user_limits(r.png, kMaxSide, kMaxSide);
+  // libpng's own limit (1,000,000 a side) would make a 100000-wide header "corrupt"; mimic's
+  // bounds are checked, with their own message, as soon as the header is read.
+  png_set_user_limits(r.png, PNG_UINT_31_MAX, PNG_UINT_31_MAX);
   png_read_info(r.png, r.info);
   png_get_IHDR(r.png, r.info, &r.width, &r.height, &r.bit_depth, &r.color_type, nullptr, nullptr, nullptr);
   return true;
@@ -116,6 +119,14 @@ bool png_read_pixels(PngRead& r, png_bytepp rows) {
   png_read_image(r.png, rows);
   png_read_end(r.png, nullptr);
   return true;
+}
+
+void check_size(const std::string& path, png_uint_32 w, png_uint_32 h) {
+  if (w > static_cast<png_uint_32>(kMaxSide) || h > static_cast<png_uint_32>(kMaxSide) ||
+      static_cast<long long>(w) * h > kMaxPixels)
+    input_error(path, "the image is " + std::to_string(w) + "x" + std::to_string(h) +
+                          "; mimic reads depth images of at most " + std::to_string(kMaxSide) + " pixels a side and " +
+                          std::to_string(kMaxPixels) + " pixels");
 }
 
 const char* color_name(int type) {
@@ -137,6 +148,13 @@ DepthImage read_depth_png(const std::string& path) {
   if (!r.file) input_error(path, "cannot open depth image (missing or unreadable)");
   png_byte sig[8];
   if (std::fread(sig, 1, 8, r.file) != 8 || png_sig_cmp(sig, 0, 8) != 0) input_error(path, "not a PNG file");
+  // The size, straight from IHDR (length, "IHDR", width, height, big-endian), before libpng:
+  // png_read_info reads on to the first IDAT, so a header that lies about a short file would
+  // be reported as truncated rather than as too large.
+  png_byte ihdr[16];
+  if (std::fread(ihdr, 1, 16, r.file) == 16 && std::memcmp(ihdr + 4, "IHDR", 4) == 0)
+    check_size(path, png_get_uint_32(ihdr + 8), png_get_uint_32(ihdr + 12));
+  std::fseek(r.file, 8, SEEK_SET);
 
   r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r, on_png_error, on_png_warning);
   if (r.png) r.info = png_create_info_struct(r.png);
@@ -144,11 +162,10 @@ DepthImage read_depth_png(const std::string& path) {
   auto corrupt = [&] { input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")"); };
   if (!png_read_header(r)) corrupt();
 
+  check_size(path, r.width, r.height);
   if (r.bit_depth != 16 || r.color_type != PNG_COLOR_TYPE_GRAY)
     input_error(path, "a depth image must be a 16-bit single-channel (grayscale) PNG; this one is " +
                           std::to_string(r.bit_depth) + "-bit " + color_name(r.color_type));
-  if (static_cast<long long>(r.width) * r.height > kMaxPixels)
-    input_error(path, "image " + dims(r.width, r.height) + " is too large for a depth image");
 
   DepthImage img;
   img.width = static_cast<int>(r.width);

@@ -51,12 +51,40 @@ void require_file(const std::string& path) {
   if (!file_exists(path)) input_error(path, "cannot open file (missing or unreadable)");
 }
 
+long long file_bytes(const std::string& path) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  return ec ? 0 : static_cast<long long>(n);
+}
+
+// Readers that hold a whole file in memory (OBJ, XYZ) refuse one above the limit first: a
+// sparse file of a terabyte costs nothing to make.
+void require_size(const std::string& path) {
+  if (file_bytes(path) > kMaxMeshFileBytes)
+    input_error(path, "the file is " + std::to_string(file_bytes(path) >> 20) + " MiB; mimic reads at most " +
+                          std::to_string(kMaxMeshFileBytes >> 20) + " MiB");
+}
+
+// A count a file's header claims, refused before anything is allocated for it: above the
+// limit, or more than the `bytes` left in the file can hold at `each` bytes apiece at least.
+void require_count(const std::string& path, const std::string& what, long long count, long long limit,
+                   long long each, long long bytes) {
+  if (count < 0) input_error(path, "the header claims a negative number of " + what);
+  if (count > limit)
+    input_error(path, "the header claims " + std::to_string(count) + " " + what + "; mimic reads at most " +
+                          std::to_string(limit));
+  if (count * each > bytes)
+    input_error(path, "the header claims " + std::to_string(count) + " " + what + ", more than the " +
+                          std::to_string(bytes) + " bytes after it can hold (truncated?)");
+}
+
 // The OBJ files mimic meets (v and f lines, with vt, vn, groups, smoothing and materials to
 // skip), in one pass over the file in memory. OpenMesh's reader takes about 60 ms on a face of
 // 9.4k vertices: it reads the file twice, line by line through streams. Faces go through
 // OpenMesh's importer, as its reader does, so invalid and non-manifold faces fare the same.
 // False, with `m` to be discarded, on anything else (then OpenMesh's reader decides).
 bool read_simple_obj(const std::string& path, TriMesh& m) {
+  require_size(path);
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in && !in.eof()) return false;
@@ -80,6 +108,8 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
         if (r.ec != std::errc()) return false;
         p = r.ptr;
       }
+      if (static_cast<long>(m.n_vertices()) >= kMaxVertices)
+        input_error(path, "more than " + std::to_string(kMaxVertices) + " vertices; mimic reads at most that many");
       importer.add_vertex(OpenMesh::Vec3d(x[0], x[1], x[2]));  // colours after x y z: ignored
     } else if (key == "f") {
       face.clear();
@@ -95,6 +125,8 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
         face.emplace_back(static_cast<int>(i > 0 ? i - 1 : nv + i));  // negative: from the end
       }
       if (face.size() < 3) return false;
+      if (static_cast<long>(m.n_faces()) >= kMaxFaces)
+        input_error(path, "more than " + std::to_string(kMaxFaces) + " faces; mimic reads at most that many");
       importer.add_face(face);
     } else if (!(key.empty() || key[0] == '#' || key == "vt" || key == "vn" || key == "g" || key == "o" || key == "s" ||
                  key == "usemtl" || key == "mtllib")) {
@@ -103,26 +135,6 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
     p = eol + 1;
   }
   return true;
-}
-
-Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
-  require_file(path);
-  const std::string ext = extension(path);
-  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl" && ext != ".om")
-    input_error(path, "unsupported mesh format '" + ext + "' (use .obj, .ply, .off, .stl or .om)");
-  quiet_openmesh();
-  TriMesh m;
-  OpenMesh::IO::Options opt;
-  if (ext == ".obj" && !read_simple_obj(path, m)) m = TriMesh();
-  if (m.n_vertices() == 0 && !OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
-  if (m.n_vertices() == 0) input_error(path, "the mesh has no vertices");
-  if (!allow_no_faces && m.n_faces() == 0) input_error(path, "the mesh has no triangles");
-  for (auto vh : m.vertices()) {
-    const auto& p = m.point(vh);
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      input_error(path, "vertex " + std::to_string(vh.idx()) + " has a non-finite coordinate");
-  }
-  return Mesh(std::move(m));
 }
 
 // ---- PLY point clouds ---------------------------------------------------------------------
@@ -156,34 +168,114 @@ double ply_value(const std::string& t, const char* p) {
   return get(double{});
 }
 
-// Returns false if the PLY holds faces (so it should be read as a mesh).
-bool read_ply_cloud(const std::string& path, Target& T) {
-  std::ifstream in(path, std::ios::binary);
+
+struct PlyHeader {
+  std::string format;
+  std::vector<PlyElement> elements;
+};
+
+// The header, `in` left at the first byte after end_header. Every element's count is checked
+// against the limits and against the bytes left (each property takes at least 2 bytes in
+// ASCII, a value and a separator), so a header that lies is refused before anything is sized.
+PlyHeader read_ply_header(const std::string& path, std::istream& in) {
   std::string line;
   std::getline(in, line);
   if (line.rfind("ply", 0) != 0) input_error(path, "not a PLY file (no 'ply' magic)");
-  std::string format;
-  std::vector<PlyElement> elements;
+  PlyHeader h;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "format") ls >> format;
+    if (word == "format") ls >> h.format;
     else if (word == "element") {
       PlyElement e;
-      ls >> e.name >> e.count;
-      elements.push_back(e);
+      if (!(ls >> e.name >> e.count)) input_error(path, "PLY header line '" + line + "' is not 'element <name> <count>'");
+      h.elements.push_back(e);
     } else if (word == "property") {
-      if (elements.empty()) input_error(path, "PLY property before any element");
+      if (h.elements.empty()) input_error(path, "PLY property before any element");
       PlyProperty p;
       ls >> p.type;
       if (p.type == "list") ls >> p.count_type >> p.type;
       ls >> p.name;
-      elements.back().props.push_back(p);
+      h.elements.back().props.push_back(p);
     } else if (word == "end_header") break;
   }
   if (!in) input_error(path, "PLY header has no end_header");
+  long long left = file_bytes(path) - static_cast<long long>(in.tellg()) + 1;  // + 1: no final newline
+  for (const auto& e : h.elements) {
+    long long each = 0;
+    for (const auto& p : e.props)
+      each += h.format == "ascii" ? 2 : ply_size(path, p.count_type.empty() ? p.type : p.count_type);
+    require_count(path, "'" + e.name + "' elements", e.count, e.name == "face" ? kMaxFaces : kMaxVertices, each, left);
+    left -= each * e.count;
+  }
+  return h;
+}
+
+// OpenMesh's PLY, OFF and OM readers reserve what the header claims before reading the data.
+void check_header_counts(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  const long long bytes = file_bytes(path);
+  if (ext == ".ply") {
+    read_ply_header(path, in);
+  } else if (ext == ".off") {
+    // "[ST][C][N][4][n]OFF", then "nV nF nE". OpenMesh's reader takes the next two words as
+    // the counts, whatever they are: a comment there made it reserve 2e9 vertices (found by
+    // fuzz_mesh), and the counts of binary OFF are not checked here, so both are refused.
+    std::string magic, word;
+    in >> magic;
+    if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) return;
+    long long nv = 0, nf = 0;
+    in >> word;
+    if (word == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
+    if (!(std::istringstream(word) >> nv) || !(in >> nf))
+      input_error(path, "the OFF header has no vertex and face counts after '" + magic +
+                            "' (a comment there is not supported)");
+    // A vertex takes at least "0 0 0\n", a face "3 0 1 2\n".
+    require_count(path, "vertices", nv, kMaxVertices, 6, bytes);
+    require_count(path, "faces", nf, kMaxFaces, 8, bytes - 6 * nv);
+  } else if (ext == ".om") {
+    unsigned char h[16];
+    if (!in.read(reinterpret_cast<char*>(h), sizeof h) || h[0] != 'O' || h[1] != 'M') return;
+    auto u32 = [&](int at) { return static_cast<long long>(h[at] | h[at + 1] << 8 | h[at + 2] << 16) | static_cast<long long>(h[at + 3]) << 24; };
+    // Little-endian as written on every host mimic runs on; a vertex's position alone is 12 bytes.
+    require_count(path, "vertices", u32(4), kMaxVertices, 12, bytes);
+    require_count(path, "faces", u32(8), kMaxFaces, 1, bytes);
+  }
+}
+
+Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
+  require_file(path);
+  const std::string ext = extension(path);
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl" && ext != ".om")
+    input_error(path, "unsupported mesh format '" + ext + "' (use .obj, .ply, .off, .stl or .om)");
+  quiet_openmesh();
+  TriMesh m;
+  OpenMesh::IO::Options opt;
+  if (ext == ".obj" && !read_simple_obj(path, m)) m = TriMesh();
+  if (m.n_vertices() == 0) {
+    check_header_counts(path, ext);  // OpenMesh's readers reserve what a header claims
+    if (!OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
+  }
+  if (static_cast<long>(m.n_vertices()) > kMaxVertices || static_cast<long>(m.n_faces()) > kMaxFaces)
+    input_error(path, "more than " + std::to_string(kMaxVertices) + " vertices or " + std::to_string(kMaxFaces) +
+                          " faces; mimic reads at most that many");
+  if (m.n_vertices() == 0) input_error(path, "the mesh has no vertices");
+  if (!allow_no_faces && m.n_faces() == 0) input_error(path, "the mesh has no triangles");
+  for (auto vh : m.vertices()) {
+    const auto& p = m.point(vh);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      input_error(path, "vertex " + std::to_string(vh.idx()) + " has a non-finite coordinate");
+  }
+  return Mesh(std::move(m));
+}
+
+// Returns false if the PLY holds faces (so it should be read as a mesh).
+bool read_ply_cloud(const std::string& path, Target& T) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  const auto [format, elements] = read_ply_header(path, in);
   if (format != "ascii" && format != "binary_little_endian")
     input_error(path, "PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
   for (const auto& e : elements)
@@ -195,7 +287,7 @@ bool read_ply_cloud(const std::string& path, Target& T) {
       for (const auto& p : e.props)
         if (!p.count_type.empty()) input_error(path, "PLY list element before 'vertex' is not supported");
       if (ascii)
-        for (long i = 0; i < e.count; ++i) std::getline(in, line);
+        for (long i = 0; i < e.count && in; ++i) std::getline(in, line);
       else {
         long bytes = 0;
         for (const auto& p : e.props) bytes += ply_size(path, p.type);
@@ -240,6 +332,7 @@ bool read_ply_cloud(const std::string& path, Target& T) {
 }
 
 void read_xyz_cloud(const std::string& path, Target& T) {
+  require_size(path);
   std::ifstream in(path);
   std::vector<double> p, n;
   std::string line;
@@ -256,6 +349,8 @@ void read_xyz_cloud(const std::string& path, Target& T) {
       input_error(path, "line " + std::to_string(lineno) + ": expected 'x y z' or 'x y z nx ny nz'");
     if (cols < 0) cols = int(v.size());
     if (int(v.size()) != cols) input_error(path, "line " + std::to_string(lineno) + ": column count changes");
+    if (static_cast<long>(p.size() / 3) >= kMaxVertices)
+      input_error(path, "more than " + std::to_string(kMaxVertices) + " points; mimic reads at most that many");
     p.insert(p.end(), v.begin(), v.begin() + 3);
     if (cols == 6) n.insert(n.end(), v.begin() + 3, v.end());
   }
@@ -319,7 +414,10 @@ std::vector<std::vector<std::string>> read_rows(const std::string& path) {
     std::vector<std::string> tok;
     std::string t;
     while (ls >> t) tok.push_back(t);
-    if (!tok.empty()) rows.push_back(tok);
+    if (tok.empty()) continue;
+    if (static_cast<long>(rows.size()) >= kMaxBasePoints)
+      input_error(path, "more than " + std::to_string(kMaxBasePoints) + " base points; mimic reads at most that many");
+    rows.push_back(tok);
   }
   if (rows.empty()) input_error(path, "no base points in the file");
   return rows;

@@ -1,6 +1,8 @@
 #include "mimic/params.hpp"
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "mimic/error.hpp"
 
@@ -36,8 +38,14 @@ void check_value(const std::string& owner, const ParamSpec& spec, const std::str
   bool ok = true;
   std::string want;
   switch (spec.type) {
-    case ParamType::Double: ok = parse_double(v, d); want = "a number"; break;
-    case ParamType::Int: ok = parse_double(v, d) && d == static_cast<long>(d); want = "an integer"; break;
+    // NaN compares false with every bound a strategy checks, so it would pass them all; inf is
+    // a real setting (ratio's max_error defaults to it).
+    case ParamType::Double: ok = parse_double(v, d) && !std::isnan(d); want = "a number"; break;
+    // Bounded before the cast: converting a double out of int's range is undefined.
+    case ParamType::Int:
+      ok = parse_double(v, d) && std::abs(d) <= std::numeric_limits<int>::max() && d == std::floor(d);
+      want = "an integer";
+      break;
     case ParamType::Bool: ok = parse_bool(v, b); want = "true or false"; break;
     case ParamType::Choice: {
       ok = false;

@@ -9,6 +9,13 @@
 
 namespace mimic {
 
+// What a reader accepts before it allocates (README, "Limits"): a header or a file that claims
+// more is refused with InputError, so a lying or corrupt file cannot exhaust memory.
+inline constexpr long kMaxVertices = 50'000'000;     // mesh vertices and cloud points
+inline constexpr long kMaxFaces = 100'000'000;       // mesh faces
+inline constexpr long kMaxBasePoints = 100'000;      // rows of a base-point file
+inline constexpr long long kMaxMeshFileBytes = 4LL << 30;  // an OBJ or XYZ is read whole: 4 GiB
+
 // Any triangle mesh OpenMesh reads (OBJ, PLY, OFF, STL, OM). Rejects empty meshes, non-finite
 // coordinates and meshes without faces.
 Mesh read_mesh(const std::string& path);
