@@ -77,7 +77,10 @@ function ramp(t) {
 const box = new THREE.Box3().setFromArray(reference);
 const size = box.getSize(new THREE.Vector3());
 const gap = 1.15 * size.x;
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// No multisampling, and Lambert shading: without a GPU (a headless browser, a remote desktop)
+// WebGL runs in software, where 4x multisampling and physically based shading each cost about
+// half the frame rate (measured in headless Chromium on 2 cores: 6 -> 14 frames/s for the first).
+const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio);
 const view = document.getElementById("view");
 view.appendChild(renderer.domElement);
@@ -93,8 +96,7 @@ function meshOf(positions, coloured) {
   g.setIndex(new THREE.BufferAttribute(faces, 1));
   if (coloured) g.setAttribute("color", new THREE.BufferAttribute(new Float32Array(3 * V), 3));
   g.computeVertexNormals();
-  const m = new THREE.MeshStandardMaterial({ color: coloured ? 0xffffff : 0xc9c4bc, vertexColors: coloured, roughness: 0.7,
-                                            side: THREE.DoubleSide });
+  const m = new THREE.MeshLambertMaterial({ color: coloured ? 0xffffff : 0xc9c4bc, vertexColors: coloured, side: THREE.DoubleSide });
   return new THREE.Mesh(g, m);
 }
 const panels = [];
@@ -262,4 +264,18 @@ const ask = new URLSearchParams(location.hash.slice(1));
 if (ask.has("pause")) playing = false;
 play.textContent = playing ? "pause" : "play";
 show(Math.min(N - 1, Math.max(0, Number(ask.get("frame")) || 0)));
+// page.html#bench=60: how fast frames can be shown here, each updated, drawn and finished (a
+// one-pixel read waits for the GPU, or the software renderer); in status.bench_frames_per_second.
+if (ask.has("bench"))
+  setTimeout(() => {
+    const n = Number(ask.get("bench")) || 60, gl = renderer.getContext(), px = new Uint8Array(4);
+    const t0 = performance.now();
+    for (let i = 0; i < n; ++i) {
+      show((frame + 1) % N);
+      renderer.render(scene, camera);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    }
+    status.bench_frames_per_second = (1000 * n) / (performance.now() - t0);
+    document.getElementById("status").textContent = JSON.stringify(status);
+  }, 0);
 requestAnimationFrame(loop);
