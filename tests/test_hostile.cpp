@@ -129,6 +129,16 @@ TEST_CASE("hostile: a PLY element line without a count, and a negative count, ar
   expect_error(c.args("-t " + ply), ply + ": the header claims a negative number of 'vertex' elements", c.out);
 }
 
+TEST_CASE("hostile: an OBJ vertex or face line that is not numbers is refused, naming the line") {
+  // OpenMesh's OBJ reader, the fallback, aborts on such faces (tests/regress/mesh/obj_garbage_vertex).
+  const Case c;
+  const std::string obj = c.dir + "/garbage.obj";
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
+  expect_error(c.args("-r " + obj), obj + ": line 3: a vertex needs three numbers 'v x y z'", c.out);
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2\n");
+  expect_error(c.args("-r " + obj), obj + ": line 5: a face needs at least 3 vertices", c.out);
+}
+
 TEST_CASE("hostile: a NaN strategy parameter and an integer out of int's range are refused") {
   const Case c;
   expect_error(c.args("--deform laplacian:weight=nan"), "parameter 'weight' must be a number, got 'nan'", c.out);

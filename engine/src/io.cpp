@@ -82,7 +82,10 @@ void require_count(const std::string& path, const std::string& what, long long c
 // skip), in one pass over the file in memory. OpenMesh's reader takes about 60 ms on a face of
 // 9.4k vertices: it reads the file twice, line by line through streams. Faces go through
 // OpenMesh's importer, as its reader does, so invalid and non-manifold faces fare the same.
-// False, with `m` to be discarded, on anything else (then OpenMesh's reader decides).
+// A v or f line that is not numbers is an error naming the line. Any other keyword makes it
+// return false, with `m` to be discarded, after checking every v and f line (then OpenMesh's
+// reader decides): that reader asserts (aborts) on a face whose vertices did not parse, which
+// fuzz_mesh found (tests/regress/mesh/obj_garbage_vertex).
 bool read_simple_obj(const std::string& path, TriMesh& m) {
   require_size(path);
   std::ifstream in(path, std::ios::binary);
@@ -90,12 +93,16 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
   if (!in && !in.eof()) return false;
   OpenMesh::IO::ImporterT<TriMesh> importer(m);
   std::vector<TriMesh::VertexHandle> face;
+  bool other = false;
+  long line = 0;
+  auto bad = [&](const char* what) { input_error(path, "line " + std::to_string(line) + ": " + what); };
   const char* p = text.data();
   const char* const end = p + text.size();
   auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   while (p < end) {
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
     if (!eol) eol = end;
+    ++line;
     while (p < eol && blank(*p)) ++p;
     const char* word = p;
     while (p < eol && !blank(*p)) ++p;
@@ -105,7 +112,7 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
       for (double& c : x) {
         while (p < eol && blank(*p)) ++p;
         const auto r = std::from_chars(p, eol, c);
-        if (r.ec != std::errc()) return false;
+        if (r.ec != std::errc()) bad("a vertex needs three numbers 'v x y z'");
         p = r.ptr;
       }
       if (static_cast<long>(m.n_vertices()) >= kMaxVertices)
@@ -119,22 +126,22 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
         if (p == eol) break;
         long i = 0;
         const auto r = std::from_chars(p, eol, i);
-        if (r.ec != std::errc() || i == 0) return false;
+        if (r.ec != std::errc() || i == 0) bad("a face's vertices are numbered from 1 ('f 1 2 3')");
         p = r.ptr;
         while (p < eol && !blank(*p)) ++p;  // "/vt/vn"
         face.emplace_back(static_cast<int>(i > 0 ? i - 1 : nv + i));  // negative: from the end
       }
-      if (face.size() < 3) return false;
+      if (face.size() < 3) bad("a face needs at least 3 vertices");
       if (static_cast<long>(m.n_faces()) >= kMaxFaces)
         input_error(path, "more than " + std::to_string(kMaxFaces) + " faces; mimic reads at most that many");
       importer.add_face(face);
     } else if (!(key.empty() || key[0] == '#' || key == "vt" || key == "vn" || key == "g" || key == "o" || key == "s" ||
                  key == "usemtl" || key == "mtllib")) {
-      return false;
+      other = true;
     }
     p = eol + 1;
   }
-  return true;
+  return !other;
 }
 
 // ---- PLY point clouds ---------------------------------------------------------------------
