@@ -128,14 +128,15 @@ Command add_bench(CLI::App& app, Globals& g) {
           ->check(CLI::PositiveNumber)->capture_default_str(),
       cmd->add_option("--sequence-args", st->seq.variants,
                       "with --sequences: extra `mimic sequence` options, one run per value (e.g. '--frame-iterations 2')")};
+  // For both kinds of run: where the tables go, the kept results.
+  cmd->add_option("-o,--out", st->out, "writes <out>.md and <out>.json")->capture_default_str();
+  cmd->add_option("--keep", st->keep, "keep each result mesh (and its report) in this folder");
   const size_t before_still = cmd->get_options().size();
   cmd->add_option("-p,--pipeline", st->pipelines, "pipelines corr+filter+...+deform; repeat for several")->capture_default_str();
   cmd->add_option("--targets", st->kinds, "which targets: clean, noisy")->check(CLI::IsMember({"clean", "noisy"}))->capture_default_str();
   cmd->add_option("--transfer", st->transfers,
                   "modes: fit (R = the fit to T), or a transfer strategy run on the case's neutral image too")
       ->capture_default_str();
-  cmd->add_option("-o,--out", st->out, "writes <out>.md and <out>.json")->capture_default_str();
-  cmd->add_option("--keep", st->keep, "keep each result mesh (and its report) in this folder");
   cmd->add_option("--align", st->align, "alignment for every run")->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
   cmd->add_option("--align-points", st->align_points, "base points the alignment uses (see 'mimic transfer --help')")
       ->capture_default_str();

@@ -209,6 +209,9 @@ TEST_CASE("cli: eval and bench refuse options that cannot apply, naming them and
     expect_error("-q bench --sequences " + c.dir + " -o " + out + " " + opt,
                  " applies to still cases (--cases), not to --sequences", out + ".json");
   }
+  // -o and --keep serve both kinds: here the run gets as far as finding no video in the folder.
+  expect_error("-q bench --sequences " + c.dir + " -o " + out + " --keep " + c.dir + "/kept", "holds no sequence folders",
+               out + ".json");
   expect_error("-q bench --cases " + c.dir + " -o " + out + " --align none --align-points all",
                "--align-points picks the base points the alignment uses, and --align none asks for none", out + ".json");
   for (const std::string& opt : std::vector<std::string>{"--bases clean", "--depth clean", "--repeat 2",
