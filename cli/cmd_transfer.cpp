@@ -2,6 +2,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <utility>
 #include <vector>
@@ -167,7 +168,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
            ->check(kNonNegative)
            ->capture_default_str(),
        "it aligns the expression view onto the neutral one"}};
-  cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection)");
+  cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection), and the last one as a PNG too");
   add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);
 
@@ -242,6 +243,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
       char name[48];
       std::snprintf(name, sizeof name, "/iteration_%02zu.svg", i + 1);
       batch.text(st->svg_dir + name, progress.snapshots[i]);
+      // The last one also as a PNG, the picture of the result that a page or a slide takes.
+      if (i + 1 == progress.snapshots.size())
+        batch.text(st->svg_dir + std::string(name).replace(std::strlen(name) - 3, 3, "png"), svg_to_png(progress.snapshots[i], 2.0));
     }
     batch.commit();
     if (!g.quiet)

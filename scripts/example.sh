@@ -8,5 +8,4 @@ bash scripts/build.sh
   --reference assets/heart/circle.obj --target assets/heart/heart.ply \
   --base-ref assets/heart/base_circle.txt --base-target assets/heart/base_heart.txt \
   --radius 0.25 --iterations 6 --svg out/heart --out out/heart/R.obj
-rsvg-convert out/heart/iteration_06.svg -o out/heart/iteration_06.png
 echo "pictures: out/heart/iteration_0[1-6].svg and out/heart/iteration_06.png"
