@@ -15,7 +15,7 @@ packages=(
   libtinygltf-dev   # glTF 2.0: the animated A.glb of a sequence
   doctest-dev       # tests
   librsvg2-dev      # librsvg: the SVG pictures rendered to PNG in-process (mimic picture -o x.png)
-  librsvg2-bin      # rsvg-convert: SVG snapshots to PNG (docs only)
+  librsvg2-bin      # rsvg-convert: the bench's SVG plots as the README's PNGs (docs only)
   chromium          # the viewer's test: the page in a real, headless browser
   clang libclang-rt-14-dev libomp-dev  # libFuzzer targets (scripts/fuzz.sh): clang, its sanitizer runtimes, its OpenMP
 )
