@@ -133,6 +133,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
   bool failed = false;
   std::vector<std::pair<std::string, std::string>> pictures;  // file, SVG
 
+  RunProgress progress(g, static_cast<int>(dirs.size() * opt.bases.size() * variants.size()));
   for (const auto& dir : dirs) {
     const std::string name = fs::path(dir).filename().string();
     std::ifstream sj(dir + "/sequence.json");
@@ -171,7 +172,9 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
                                  "--fps", fmt("%g", fps), "-o", stem});
         for (const auto& a : split_args(variant)) args.push_back(a);
         double wall_ms = 0, peak_mb = 0;
+        progress.start(name + " " + bases + " base points" + (variant.empty() ? "" : ", " + variant));
         const int code = run_child(args, stem + ".log", wall_ms, peak_mb);
+        progress.clear();
         nlohmann::json row = {{"sequence", name}, {"depth", opt.depth}, {"bases", bases}, {"variant", variant},
                               {"frames", total}, {"wall_ms", wall_ms}, {"peak_mb", peak_mb}};
         if (code != 0) {
@@ -273,6 +276,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
   batch.text(opt.out + ".json", nlohmann::json({{"rows", rows}}).dump(1) + "\n");
   for (const auto& [file, svg] : pictures) batch.text(file, svg);
   batch.commit();
+  progress.finish();
   if (!g.quiet) std::cerr << "wrote " << opt.out << ".md and " << opt.out << ".json\n";
   std::cout << md;
   return failed ? 1 : 0;

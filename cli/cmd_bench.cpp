@@ -67,6 +67,35 @@ std::vector<std::string> find_folders(const std::vector<std::string>& dirs, cons
   return out;
 }
 
+static double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+RunProgress::RunProgress(const Globals& g, int runs)
+    : quiet_(g.quiet), tty_(isatty(2) != 0), runs_(std::max(runs, 1)), t0_(now_s()) {}
+
+void RunProgress::start(const std::string& what) {
+  if (quiet_) return;
+  const int done = started_++;
+  if (!tty_) {
+    std::fprintf(stderr, "run %d/%d: %s\n", started_, runs_, what.c_str());
+    return;
+  }
+  const double elapsed = now_s() - t0_;
+  char eta[32] = "";
+  if (done > 0) std::snprintf(eta, sizeof eta, "  ETA %.0f s", elapsed / done * (runs_ - done));
+  const int width = 20, fill = width * done / runs_;
+  std::fprintf(stderr, "\r\033[K[%s%s] run %d/%d  %s%s", std::string(fill, '#').c_str(), std::string(width - fill, '.').c_str(),
+               started_, runs_, what.c_str(), eta);
+  std::fflush(stderr);
+}
+
+void RunProgress::clear() {
+  if (!quiet_ && tty_ && started_ > 0) std::fprintf(stderr, "\r\033[K");
+}
+
+void RunProgress::finish() { clear(); }
+
 int run_child(const std::vector<std::string>& args, const std::string& log, double& wall_ms, double& peak_mb) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -169,6 +198,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::vector<Row> rows;
     nlohmann::json baselines = nlohmann::json::object();
 
+    RunProgress progress(g, static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
     for (const auto& dir : cases) {
       const std::string name = fs::path(dir).filename().string();
       const Mesh A_truth = read_mesh(dir + "/A_expr_groundtruth.obj");
@@ -223,8 +253,10 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
           else args.insert(args.end(), {"--radius-edges", std::to_string(st->schedule.radius_edges)});
           if (st->schedule.rms_every_iteration) args.push_back("--rms-every-iteration");
+          progress.start(name + " " + kind + " " + p + (t == "fit" ? "" : " => " + t));
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
           if (code != 0) {
+            progress.clear();
             std::ifstream log(stem + ".log");
             std::string line, last;
             while (std::getline(log, line)) last = line;
@@ -329,6 +361,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     batch.text(st->out + ".md", md);
     batch.text(st->out + ".json", js.dump(1) + "\n");
     batch.commit();
+    progress.finish();
     if (!g.quiet) std::cerr << "wrote " << st->out << ".md and " << st->out << ".json\n";
     std::cout << md;
     for (const Row& r : rows)

@@ -60,6 +60,20 @@ struct SequenceBench {
 };
 int bench_sequences(const Globals& g, const SequenceBench& opt);
 
+// `mimic bench`'s progress over its runs: on a terminal one line, redrawn in place, with a bar,
+// the run in hand and the ETA; elsewhere a plain line as each run starts; nothing with --quiet.
+class RunProgress {
+ public:
+  RunProgress(const Globals& g, int runs);
+  void start(const std::string& what);  // a run begins
+  void clear();   // before another line goes to stderr: a terminal's bar line is wiped first
+  void finish();  // all runs done
+ private:
+  bool quiet_, tty_;
+  int runs_, started_ = 0;
+  double t0_;
+};
+
 // --threads, --quiet and --verbose, into `g`: on the app, and on each subcommand so that they
 // may come before or after it.
 inline void add_global_options(CLI::App& app, Globals& g) {

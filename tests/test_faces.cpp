@@ -29,9 +29,12 @@ TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
   const std::string out = temp_dir() + "/bench";
-  const auto r = run_mimic("-q bench --cases " + faces + kCase + " --targets clean noisy -o " + out);
+  const auto r = run_mimic("bench --cases " + faces + kCase + " --targets clean noisy -o " + out);
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
+  // Not on a terminal, the progress is a plain line as each run starts.
+  CHECK(r.out.find("run 1/2: c01_jaw_open_A-id0_B-id1 clean ratio+crossing+laplacian") != std::string::npos);
+  CHECK(r.out.find("run 2/2: c01_jaw_open_A-id0_B-id1 noisy") != std::string::npos);
   const auto j = nlohmann::json::parse(read_file(out + ".json"));
   REQUIRE(j["rows"].size() == 4);  // do-nothing and the seed, clean and noisy
   for (const char* kind : {"clean", "noisy"}) {
