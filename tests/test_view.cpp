@@ -158,3 +158,35 @@ TEST_CASE("picture: -o x.png writes the same picture as the SVG, as a PNG at twi
   // A drawn picture, not a blank page: a white PNG of that size compresses to about 3 kB.
   CHECK(png.size() > 8000);
 }
+
+TEST_CASE("view: the bundled example's and a shared face case's pages show their shapes") {
+  MIMIC_REQUIRE_SHARED(kChromium);
+  const std::string dir = test::temp_dir(), heart = std::string(MIMIC_SOURCE_DIR) + "/assets/heart";
+  // The bundled example, as scripts/example.sh runs it, with its target points drawn over it.
+  auto r = test::run_mimic("-q transfer --reference " + heart + "/circle.obj --target " + heart + "/heart.ply --base-ref " +
+                           heart + "/base_circle.txt --base-target " + heart + "/base_heart.txt --radius 0.25 -o " + dir +
+                           "/R.obj");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  r = test::run_mimic("view " + dir + "/R.obj -r " + heart + "/circle.obj --points " + heart + "/heart.ply -o " + dir + "/heart.html");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  auto s = page_status(dir + "/heart.html", 1500, screenshot("view_heart.png"));
+  CAPTURE(s.dump());
+  REQUIRE(s.is_object());
+  CHECK(s["nonblank"] == true);
+  CHECK(s["mode"] == "displacement");  // no truth: coloured by how far R moved from F
+  // A shared face case: A's neutral face against A's truth of the expression.
+  const std::string c = test::shared_faces() + "/c01_jaw_open_A-id0_B-id1";
+  MIMIC_REQUIRE_SHARED(c);
+  r = test::run_mimic("view " + c + "/A_neutral.obj -r " + c + "/A_neutral.obj --truth " + c + "/A_expr_groundtruth.obj -o " +
+                      dir + "/face.html");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  s = page_status(dir + "/face.html", 1500, screenshot("view_face.png"));
+  CAPTURE(s.dump());
+  REQUIRE(s.is_object());
+  CHECK(s["nonblank"] == true);
+  CHECK(s["mode"] == "error");
+  CHECK(s["bar_top_mm"].get<double>() >= 10);  // the jaw drops by 2-3 cm
+}

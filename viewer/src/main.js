@@ -74,7 +74,9 @@ function ramp(t) {
 }
 
 // ---- the scene: F, the result (with the target points), the truth, side by side ---------
+// One box around every shape shown, so that side by side they never overlap.
 const box = new THREE.Box3().setFromArray(reference);
+for (const p of [...results, ...(truths || [])]) box.union(new THREE.Box3().setFromArray(p));
 const size = box.getSize(new THREE.Vector3());
 const gap = 1.15 * size.x;
 // No multisampling, and Lambert shading: without a GPU (a headless browser, a remote desktop)
@@ -112,7 +114,8 @@ let pMesh = null;
 if (points) {
   const g = new THREE.BufferGeometry();
   g.setAttribute("position", new THREE.BufferAttribute(points, 3));
-  pMesh = new THREE.Points(g, new THREE.PointsMaterial({ color: 0x2050c0, size: 0.0006 * size.length(), sizeAttenuation: true,
+  pMesh = new THREE.Points(g, new THREE.PointsMaterial({ color: 0x2050c0, size: 0.0006 * size.length() * Math.max(1, Math.sqrt(20000 / (points.length / 3))),
+                                                           sizeAttenuation: true,
                                                            transparent: true, opacity: 0.45 }));
   pMesh.position.x = rMesh.position.x;
   scene.add(pMesh);
@@ -232,15 +235,15 @@ const status = { frames: N, frame: 0, drawn: 0, drawn_per_second: 0, playing, st
                  nonblank: false };
 let last = null, previous = 0, drawnAt = [];
 function nonblank() {
-  // A few pixels of the canvas against the background: a blank canvas has only that colour.
-  const gl = renderer.getContext(), px = new Uint8Array(4);
+  // The whole canvas against the background: thin shapes (the heart example's line) miss any
+  // grid of samples. Blank means fewer than 1 in 2000 pixels of another colour.
+  const gl = renderer.getContext(), w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+  const px = new Uint8Array(4 * w * h);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
   let other = 0;
-  for (let i = 1; i < 10; ++i)
-    for (let j = 1; j < 10; ++j) {
-      gl.readPixels(Math.floor((i * gl.drawingBufferWidth) / 10), Math.floor((j * gl.drawingBufferHeight) / 10), 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
-      if (Math.abs(px[0] - 244) + Math.abs(px[1] - 244) + Math.abs(px[2] - 242) > 12) ++other;
-    }
-  return other > 0;
+  for (let i = 0; i < px.length; i += 4)
+    if (Math.abs(px[i] - 244) + Math.abs(px[i + 1] - 244) + Math.abs(px[i + 2] - 242) > 12) ++other;
+  return other > (w * h) / 2000;
 }
 function loop(now) {
   if (playing && data.fps > 0) {
