@@ -58,12 +58,6 @@ nlohmann::json offsets(const Points& F, const std::vector<Points>& frames) {
   return {{"scale", scale}, {"offsets", base64(q)}};
 }
 
-// A file's vertices: a mesh's, or a point cloud's (the shared truths are PLY vertices only).
-Points vertices_of(const std::string& path) {
-  const std::string ext = extension(path);
-  return ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".om" ? read_mesh(path).positions() : read_points(path);
-}
-
 void check_rows(const Points& P, long rows, const std::string& path, const std::string& of) {
   if (P.rows() != rows)
     input_error(path, "has " + std::to_string(P.rows()) + " vertices, but " + of + " has " + std::to_string(rows));
@@ -121,7 +115,7 @@ Command add_view(CLI::App& app, Globals& g) {
       if (sequence && files.size() != results.size())
         input_error(st->truth, "names " + std::to_string(files.size()) + " frames, but " + glb + " holds " +
                                    std::to_string(results.size()));
-      for (const std::string& f : files) truth.push_back(vertices_of(f)), check_rows(truth.back(), F.rows(), f, "F");
+      for (const std::string& f : files) truth.push_back(read_points(f)), check_rows(truth.back(), F.rows(), f, "F");
     }
     nlohmann::json d;
     d["unit_mm"] = st->unit_mm;

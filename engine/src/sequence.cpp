@@ -127,21 +127,6 @@ static std::vector<double> heights_above(const Points& P, const Target& T, doubl
   return h;
 }
 
-// The median distance from a point of `T` to its nearest neighbour, over up to 1000 of them.
-static double point_spacing(const Target& T) {
-  std::vector<double> d;
-  std::vector<int> ids;
-  std::vector<double> dd;
-  const int every = std::max(1, T.size() / 1000);
-  for (int j = 0; j < T.size(); j += every) {
-    T.index().knn(T.points.row(j).transpose(), 2, ids, dd);
-    if (dd.size() == 2) d.push_back(dd[1]);
-  }
-  if (d.empty()) return 0.0;
-  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  return d[d.size() / 2];
-}
-
 // Whether the frame `T` (aligned onto the neutral view) shows the face as `neutral` does around
 // every row of `at` (F's frame; NaN rows skipped): within `radius` of it, the mean distance of
 // T's points from `neutral` along its normals is within 4 standard errors of zero, plus `floor`
@@ -284,7 +269,7 @@ void SequenceTracker::rest_base_points() {
   State& s = *s_;
   const BasePoints& nb = s.neutral.base;
   if (opt_.job.has_neutral()) return;
-  const double spacing = point_spacing(s.surface);
+  const double spacing = s.surface.spacing();
   Points sum = Points::Zero(nb.size(), 3);
   Eigen::VectorXd count = Eigen::VectorXd::Zero(nb.size());
   auto add = [&](const BasePoints& b, const Similarity& pose) {

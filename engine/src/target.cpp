@@ -1,5 +1,7 @@
 #include "mimic/target.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 
 namespace mimic {
@@ -7,6 +9,24 @@ namespace mimic {
 const PointIndex& Target::index() const {
   std::call_once(*built_, [this] { index_ = PointIndex(points); });
   return index_;
+}
+
+double Target::spacing() const {
+  const int n = size();
+  if (n < 2) return 0.0;
+  const int m = std::min(n, 1024);
+  std::vector<double> d;
+  d.reserve(m);
+  std::vector<int> ids;
+  std::vector<double> dists;
+  for (int s = 0; s < m; ++s) {
+    const int j = static_cast<int>(static_cast<long long>(s) * n / m);
+    index().knn(points.row(j).transpose(), 2, ids, dists);
+    if (dists.size() == 2) d.push_back(dists[1]);
+  }
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
 }
 
 void Target::build_index() {

@@ -21,26 +21,6 @@ namespace mimic {
 
 namespace {
 
-// Median distance from a target point to its nearest other point, over an evenly spaced
-// subsample (deterministic, and plenty for a median): the cloud's sampling step.
-double point_spacing(const Target& T) {
-  const int n = T.size();
-  if (n < 2) return 0.0;
-  const int m = std::min(n, 1024);
-  std::vector<double> d;
-  d.reserve(m);
-  std::vector<int> ids;
-  std::vector<double> dists;
-  for (int s = 0; s < m; ++s) {
-    const int j = static_cast<int>(static_cast<long long>(s) * n / m);
-    T.index().knn(T.points.row(j).transpose(), 2, ids, dists);
-    if (dists.size() == 2) d.push_back(dists[1]);
-  }
-  if (d.empty()) return 0.0;
-  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  return d[d.size() / 2];
-}
-
 class NormalShooting final : public Correspondence {
  public:
   explicit NormalShooting(const Params& p)
@@ -52,7 +32,7 @@ class NormalShooting final : public Correspondence {
   std::vector<Pair> find(const Mesh& R, const Target& T, const IterationContext& ctx) override {
     // ctx.radius is already relaxed; an explicit bound is relaxed here, as ratio's bound on E' is.
     const double reach = max_distance_ > 0 ? max_distance_ * ctx.relax : ctx.radius;
-    const double lateral = (lateral_ > 0 ? lateral_ : point_spacing(T)) * ctx.relax;
+    const double lateral = (lateral_ > 0 ? lateral_ : T.spacing()) * ctx.relax;
     if (!(reach > 0) || !(lateral > 0) || T.size() == 0) return {};
     // Every point of the cylinder lies within this of p.
     const double ball = std::sqrt(reach * reach + lateral * lateral);

@@ -21,6 +21,10 @@ struct Target {
   // after transform(). Call build_index() after changing `points` by hand.
   const PointIndex& index() const;
   void build_index();
+  // The sampling step: the median distance from a point to its nearest neighbour, over up to
+  // 1024 points spread through the cloud (deterministic, and plenty for a median); 0 with fewer
+  // than 2 points.
+  double spacing() const;
 
   // Estimates normals by PCA over the k nearest points, oriented toward `viewpoint`.
   void estimate_normals(int k = 12, const Vec3& viewpoint = Vec3::Zero());
