@@ -18,6 +18,7 @@
 #include <tuple>
 
 #include "commands.hpp"
+#include "mimic/base_noise.hpp"
 
 extern char** environ;
 
@@ -36,6 +37,7 @@ struct Row {
   // The fit to T against B_expr_groundtruth: R itself, or with two fits the expression fit
   // (R.fit_expression); fit_rms is then the run's own, from its report.
   ErrorStats fit;
+  ShapeError fit_shape, nothing_shape;  // that fit's shape, and F's (doing nothing), against B's truth
   double fit_rms = 0;
   nlohmann::json ms = nlohmann::json::object();
   double wall_ms = 0, peak_mb = 0;
@@ -140,6 +142,9 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::string align = "rigid", align_points = "auto";
     SchedulerOptions schedule;
     double unit_mm = 1000.0;
+    int face_vertices = -1;  // the shape measure's face (face_subset)
+    double base_noise = 0.0;  // pixels; 0: the base points as the case gives them
+    std::uint32_t base_noise_seed = 1;
     SequenceBench seq;
   };
   auto st = std::make_shared<State>();
@@ -170,6 +175,13 @@ Command add_bench(CLI::App& app, Globals& g) {
   cmd->add_option("--align-points", st->align_points, "base points the alignment uses (see 'mimic transfer --help')")
       ->capture_default_str();
   add_schedule_options(*cmd, st->schedule, true);  // auto reaches each child transfer as it is
+  add_face_option(*cmd, st->face_vertices);
+  cmd->add_option("--base-noise", st->base_noise,
+                  "move every target base point by Gaussian noise of this sigma in pixels of the depth image and look "
+                  "it up there, as a landmark detector's point (0: the case's base points as they are)")
+      ->check(kNonNegative)->capture_default_str();
+  cmd->add_option("--base-noise-seed", st->base_noise_seed, "the seed of --base-noise (each file draws its own stream)")
+      ->capture_default_str();
   // Everything from -p on, the schedule options included, is for still cases only.
   const auto all = cmd->get_options();
   still_only.assign(all.begin() + before_still, all.end());
@@ -186,7 +198,16 @@ Command add_bench(CLI::App& app, Globals& g) {
       st->seq.out = st->out, st->seq.keep = st->keep, st->seq.unit_mm = st->unit_mm;
       return bench_sequences(g, st->seq);
     }
-    for (const auto& p : st->pipelines) make_pipeline(g.registry, PipelineSpec::parse(p));  // fail early
+    if (cmd->count("--base-noise-seed") > 0 && !(st->base_noise > 0))
+      throw InputError("--base-noise-seed seeds the noise of --base-noise, and there is none");
+    // Each pipeline as it runs: a preset brings its schedule, and the options given here win.
+    std::vector<std::pair<PipelineSpec, SchedulerOptions>> plans;
+    for (const auto& p : st->pipelines) {
+      SchedulerOptions s = st->schedule;
+      const PipelineSpec spec = resolve_pipeline(p, s, given_on(*cmd));
+      make_pipeline(g.registry, spec);  // fail early
+      plans.emplace_back(spec, s);
+    }
     for (const auto& t : st->transfers)
       if (t != "fit") g.registry.transfer.create(StrategySpec::parse(t));
     const std::vector<std::string> cases = find_folders(st->cases, {"A_neutral.obj"}, "case");
@@ -214,15 +235,33 @@ Command add_bench(CLI::App& app, Globals& g) {
         job.base_target = dir + "/B_landmarks" + sfx + ".txt";
         job.align = st->align;
         job.align_points = st->align_points;
+        std::string base_neutral = dir + "/B_landmarks_neutral.txt";
+        if (st->base_noise > 0) {
+          // A detector's points, written where the children read them; the run's own alignment
+          // (load_inputs below) sees the same ones.
+          const Camera cam = read_camera(job.camera);
+          auto perturb = [&](const std::string& file, const std::string& as) {
+            const std::string stream = name + "/" + fs::path(file).filename().string(), out = (work / as).string();
+            std::ofstream(out) << base_pixels_text(
+                noisy_base_pixels(file, cam, st->base_noise, st->base_noise_seed, stream, "--base-noise"));
+            return out;
+          };
+          job.base_target = perturb(job.base_target, name + "-" + kind + "-base.txt");
+          base_neutral = perturb(base_neutral, name + "-neutral-base.txt");
+        }
         const Inputs in = load_inputs(job);  // for the fit RMS: T in F's frame, as the child sees it
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();
+        const std::vector<int> face = face_subset(st->face_vertices, B_truth.n_vertices(), "--face-vertices");
+        const ShapeError nothing_shape = shape_error(F, B_truth.positions(), face);
         // R against A's truth; the fit (R itself unless given) against B's, with its RMS to T as
         // this process aligned T, which is the run's own alignment for a single fit.
         auto judge = [&](Row& r, const Points& R, const Points* fit = nullptr) {
-          r.transfer = evaluate(in.F, R, A_truth.positions(), &F, fit ? nullptr : &in.T, 1.0 / mm);
+          r.transfer = evaluate(in.F, R, A_truth.positions(), &F, fit ? nullptr : &in.T, 1.0 / mm, face);
           r.fit = error_stats(fit ? *fit : R, B_truth.positions());
+          r.fit_shape = shape_error(fit ? *fit : R, B_truth.positions(), face);
+          r.nothing_shape = nothing_shape;
           r.fit_rms = r.transfer.fit_rms;
         };
         Row none{name, kind, "do-nothing", "-"};
@@ -233,26 +272,26 @@ Command add_bench(CLI::App& app, Globals& g) {
           Row r{name, kind, p, t};
           const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]) + "-" +
                                             std::to_string(&t - &st->transfers[0]))).string();
+          const auto& [spec, so] = plans[&p - &st->pipelines[0]];
           std::vector<std::string> args{self, "-q"};
           if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
           args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
-                                   "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", p,
-                                   "--align", st->align, "-o", stem + ".obj", "-k",
-                                   std::to_string(st->schedule.iterations), "--relax", std::to_string(st->schedule.relax),
-                                   "--step", st->schedule.step});
+                                   "--base-ref", job.base_reference, "--base-target", job.base_target, "--pipeline", spec.str(),
+                                   "--align", st->align, "-o", stem + ".obj", "-k", std::to_string(so.iterations),
+                                   "--relax", std::to_string(so.relax), "--step", so.step});
           if (t != "fit")
             args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
-                                     dir + "/B_landmarks_neutral.txt", "--transfer", t});
-          if (!st->schedule.guard) args.push_back("--no-guard");
-          if (!st->schedule.warm_start) args.push_back("--no-warm-start");
-          args.insert(args.end(), {"--base-rings", std::to_string(st->schedule.base_rings)});
-          args.insert(args.end(), {"--pull", st->schedule.pull});
+                                     base_neutral, "--transfer", t});
+          if (!so.guard) args.push_back("--no-guard");
+          if (!so.warm_start) args.push_back("--no-warm-start");
+          args.insert(args.end(), {"--base-rings", std::to_string(so.base_rings)});
+          args.insert(args.end(), {"--pull", so.pull});
           // Only what applies: the child refuses options that cannot (see 'mimic transfer').
           if (st->align != "none") args.insert(args.end(), {"--align-points", st->align_points});
-          if (st->schedule.guard) args.insert(args.end(), {"--guard-rings", std::to_string(st->schedule.guard_rings)});
-          if (st->schedule.radius > 0) args.insert(args.end(), {"--radius", std::to_string(st->schedule.radius)});
-          else args.insert(args.end(), {"--radius-edges", std::to_string(st->schedule.radius_edges)});
-          if (st->schedule.rms_every_iteration) args.push_back("--rms-every-iteration");
+          if (so.guard) args.insert(args.end(), {"--guard-rings", std::to_string(so.guard_rings)});
+          if (so.radius > 0) args.insert(args.end(), {"--radius", std::to_string(so.radius)});
+          else args.insert(args.end(), {"--radius-edges", std::to_string(so.radius_edges)});
+          if (so.rms_every_iteration) args.push_back("--rms-every-iteration");
           progress.start(name + " " + kind + " " + p + (t == "fit" ? "" : " => " + t));
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
           if (code != 0) {
@@ -278,7 +317,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           }
           if (!g.quiet)
             std::cerr << name << " " << kind << " " << p << (t == "fit" ? "" : " => " + t) << ": "
-                      << (r.ok ? "transfer " + evaluation_line(r.transfer, mm) + " | " + f0(r.wall_ms) + " ms" : r.error)
+                      << (r.ok ? "fit shape " + shape_text(r.fit_shape, mm) + " mm | transfer " + evaluation_line(r.transfer, mm) + " | " + f0(r.wall_ms) + " ms" : r.error)
                       << std::endl;
           rows.push_back(r);
         }
@@ -287,23 +326,34 @@ Command add_bench(CLI::App& app, Globals& g) {
     if (st->keep.empty()) fs::remove_all(work);
 
     // ---- the table and the JSON ----
+    // The shape leads: the raw distances after it are dominated by where B's head sits.
     std::string md =
-        "| case | T | pipeline | transfer | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | "
+        "| case | T | pipeline | transfer | fit shape all (mm) | fit shape face (mm) | do-nothing shape all (mm) | "
+        "do-nothing shape face (mm) | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | "
         "flips | new self-x | load | align | search | filter | deform | guard | measure | transfer | total (ms) | peak (MB) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    const SchedulerOptions& so = st->schedule;
-    // The settings every run shared, so that a table made from this file can say what it shows.
-    const nlohmann::json settings = {
-        {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
-        {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"relax", so.relax}, {"step", so.step},
-        {"pull", so.pull}, {"guard", so.guard}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
-        {"base_rings", so.base_rings}};
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    // The settings of a run, so that a table made from this file can say what it shows: at the
+    // top those every run shared, and in a row those of its own where a preset changed them.
+    auto settings_of = [&](const SchedulerOptions& so) {
+      return nlohmann::json{
+          {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
+          {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"relax", so.relax}, {"step", so.step},
+          {"pull", so.pull}, {"guard", so.guard}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
+          {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed}};
+    };
+    const nlohmann::json settings = settings_of(st->schedule);
+    std::map<std::string, std::pair<std::string, nlohmann::json>> planned;  // pipeline as given -> as run
+    for (size_t i = 0; i < plans.size(); ++i)
+      planned[st->pipelines[i]] = {plans[i].first.str(), settings_of(plans[i].second)};
     nlohmann::json js = {{"settings", settings}, {"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
     auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
     struct Mean {
+      double shape = 0, shape_face = 0, nothing = 0, nothing_face = 0;
       double t_all = 0, t_mov = 0, fit = 0, rms = 0, wall = 0, peak = 0;
-      int flips = 0, selfx = 0, n = 0, failed = 0;
+      int flips = 0, selfx = 0, n = 0, n_face = 0, failed = 0;
     };
+    // A face figure, or a dash where the mesh has no face subset.
+    auto face_cell = [mm](const ErrorStats& s) { return s.count > 0 ? f2(s.mean * mm) : std::string("–"); };
     using Key = std::tuple<std::string, std::string, std::string>;  // pipeline, mode, target
     std::map<Key, Mean> means;
     std::vector<Key> order;
@@ -314,13 +364,15 @@ Command add_bench(CLI::App& app, Globals& g) {
       if (!r.ok) {
         ++m.failed;
         md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | failed: " + r.error +
-              " ||||||||||||||||\n";
+              " ||||||||||||||||||||\n";
         js["rows"].push_back(
             {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode}, {"error", r.error}});
         continue;
       }
       const Evaluation& e = r.transfer;
-      md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | " + f2(e.all.mean * mm) + " | " +
+      md += "| " + r.case_name + " | " + r.kind + " | " + r.pipeline + " | " + r.mode + " | " +
+            f2(r.fit_shape.all.mean * mm) + " | " + face_cell(r.fit_shape.face) + " | " +
+            f2(r.nothing_shape.all.mean * mm) + " | " + face_cell(r.nothing_shape.face) + " | " + f2(e.all.mean * mm) + " | " +
             f2(e.moving.mean * mm) + " | " + f2(r.fit.mean * mm) + " | " + f2(r.fit_rms * mm) + " | " +
             std::to_string(e.flipped) + " | " + std::to_string(e.self_intersections_introduced) + " | " + f0(ms(r, "load")) + " | " + f0(ms(r, "align")) +
             " | " + f0(ms(r, "search")) + " | " + f0(ms(r, "filter")) + " | " + f0(ms(r, "deform")) + " | " +
@@ -328,29 +380,46 @@ Command add_bench(CLI::App& app, Globals& g) {
       nlohmann::json row = {{"case", r.case_name}, {"target", r.kind}, {"pipeline", r.pipeline}, {"mode", r.mode},
                             {"transfer", evaluation_json(e, mm)},
                             {"fit", {{"of", r.mode == "fit" || r.mode == "-" ? "R" : "R.fit_expression"},
+                                     {"shape", shape_json(r.fit_shape, mm)},
+                                     {"shape_do_nothing", shape_json(r.nothing_shape, mm)},
                                      {"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm},
                                      {"max_mm", r.fit.max * mm}, {"rms_mm", r.fit_rms * mm}}},
                             {"ms", r.ms}, {"wall_ms", r.wall_ms}, {"peak_mb", r.peak_mb}};
+      if (const auto it = planned.find(r.pipeline); it != planned.end()) {
+        if (it->second.first != r.pipeline) row["pipeline_spec"] = it->second.first;  // a preset
+        if (it->second.second != settings) row["settings"] = it->second.second;
+      }
       js["rows"].push_back(row);
+      m.shape += r.fit_shape.all.mean * mm, m.nothing += r.nothing_shape.all.mean * mm;
+      if (r.fit_shape.face.count > 0)
+        m.shape_face += r.fit_shape.face.mean * mm, m.nothing_face += r.nothing_shape.face.mean * mm, ++m.n_face;
       m.t_all += e.all.mean * mm, m.t_mov += e.moving.mean * mm, m.fit += r.fit.mean * mm, m.rms += r.fit_rms * mm;
       m.wall += r.wall_ms, m.peak = std::max(m.peak, r.peak_mb);
       m.flips += e.flipped, m.selfx += e.self_intersections_introduced, ++m.n;
     }
     md += "\n**Means** over the cases (flips and self-intersections introduced: totals; peak: max)\n\n"
-          "| T | pipeline | transfer | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
-          "self-x introduced | wall (ms) | peak (MB) | failed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "| T | pipeline | transfer | fit shape all (mm) | fit shape face (mm) | do-nothing shape all (mm) | "
+          "do-nothing shape face (mm) | transfer all (mm) | transfer moving (mm) | fit all (mm) | fit rms (mm) | flips | "
+          "self-x introduced | wall (ms) | peak (MB) | failed |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     js["means"] = nlohmann::json::array();
     for (const auto& key : order) {
       const Mean& m = means[key];
       const auto& [pipeline, mode, target] = key;
-      const double n = std::max(m.n, 1);
-      md += "| " + target + " | " + pipeline + " | " + mode + " | " + f2(m.t_all / n) + " | " + f2(m.t_mov / n) + " | " +
+      const double n = std::max(m.n, 1), nf = std::max(m.n_face, 1);
+      const std::string face = m.n_face ? f2(m.shape_face / nf) : "–", nothing_face = m.n_face ? f2(m.nothing_face / nf) : "–";
+      md += "| " + target + " | " + pipeline + " | " + mode + " | " + f2(m.shape / n) + " | " + face + " | " +
+            f2(m.nothing / n) + " | " + nothing_face + " | " + f2(m.t_all / n) + " | " + f2(m.t_mov / n) + " | " +
             f2(m.fit / n) + " | " + f2(m.rms / n) + " | " + std::to_string(m.flips) + " | " + std::to_string(m.selfx) +
             " | " + f0(m.wall / n) + " | " + f0(m.peak) + " | " + std::to_string(m.failed) + " |\n";
-      js["means"].push_back({{"target", target}, {"pipeline", pipeline}, {"mode", mode}, {"transfer_all_mm", m.t_all / n},
+      nlohmann::json mean = {{"target", target}, {"pipeline", pipeline}, {"mode", mode},
+                             {"fit_shape_all_mm", m.shape / n}, {"do_nothing_shape_all_mm", m.nothing / n},
+                             {"transfer_all_mm", m.t_all / n},
                              {"transfer_moving_mm", m.t_mov / n}, {"fit_all_mm", m.fit / n}, {"fit_rms_mm", m.rms / n},
                              {"flips", m.flips}, {"self_intersections_introduced", m.selfx}, {"wall_ms", m.wall / n},
-                             {"peak_mb", m.peak}, {"failed", m.failed}});
+                             {"peak_mb", m.peak}, {"failed", m.failed}};
+      if (m.n_face) mean.update({{"fit_shape_face_mm", m.shape_face / nf}, {"do_nothing_shape_face_mm", m.nothing_face / nf}});
+      js["means"].push_back(mean);
     }
     md += "\n**Baselines** from each case.json (mean, mm)\n\n| case | do-nothing all | do-nothing moving | "
           "identity gap all | identity gap moving |\n|---|---|---|---|---|\n";

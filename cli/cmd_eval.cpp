@@ -8,8 +8,24 @@
 
 namespace mimic::cli {
 
+nlohmann::json shape_json(const ShapeError& s, double mm) {
+  nlohmann::json j = {{"all_mean_mm", s.all.mean * mm}, {"all_p95_mm", s.all.p95 * mm}, {"all_max_mm", s.all.max * mm}};
+  if (s.face.count > 0)
+    j.update({{"face_mean_mm", s.face.mean * mm}, {"face_p95_mm", s.face.p95 * mm}, {"face_max_mm", s.face.max * mm},
+              {"face_vertices", s.face.count}});
+  return j;
+}
+
+std::string shape_text(const ShapeError& s, double mm) {
+  char b[96];
+  int n = std::snprintf(b, sizeof b, "all %.3f", s.all.mean * mm);
+  if (s.face.count > 0) std::snprintf(b + n, sizeof b - n, ", face %.3f", s.face.mean * mm);
+  return b;
+}
+
 nlohmann::json evaluation_json(const Evaluation& e, double mm) {
-  nlohmann::json j = {{"mean_mm", e.all.mean * mm},           {"p95_mm", e.all.p95 * mm},
+  nlohmann::json j = {{"shape", shape_json(e.shape, mm)},
+                      {"mean_mm", e.all.mean * mm},           {"p95_mm", e.all.p95 * mm},
                       {"max_mm", e.all.max * mm},             {"rms_mm", e.all.rms * mm},
                       {"rigid_mean_mm", e.rigid.mean * mm},   {"rigid_p95_mm", e.rigid.p95 * mm},
                       {"rigid_max_mm", e.rigid.max * mm},     {"rigid_rms_mm", e.rigid.rms * mm},
@@ -20,14 +36,18 @@ nlohmann::json evaluation_json(const Evaluation& e, double mm) {
   if (e.moving_count > 0)
     j.update({{"moving_vertices", e.moving_count}, {"moving_mean_mm", e.moving.mean * mm},
               {"moving_p95_mm", e.moving.p95 * mm}, {"moving_max_mm", e.moving.max * mm}});
+  if (e.shape_reference.all.count > 0) j["shape_do_nothing"] = shape_json(e.shape_reference, mm);
   if (std::isfinite(e.fit_rms)) j["fit_rms_mm"] = e.fit_rms * mm;
   return j;
 }
 
 std::string evaluation_line(const Evaluation& e, double mm) {
-  char b[512];
-  int n = std::snprintf(b, sizeof b, "mean %.3f mm, p95 %.3f, max %.3f | rigid mean %.3f", e.all.mean * mm,
-                        e.all.p95 * mm, e.all.max * mm, e.rigid.mean * mm);
+  char b[640];
+  // The shape leads: the raw distances below are dominated by where R sits (the pose).
+  std::string shape = "shape " + shape_text(e.shape, mm) + " mm";
+  if (e.shape_reference.all.count > 0) shape += " (doing nothing: " + shape_text(e.shape_reference, mm) + ")";
+  int n = std::snprintf(b, sizeof b, "%s | mean %.3f mm, p95 %.3f, max %.3f | rigid mean %.3f", shape.c_str(),
+                        e.all.mean * mm, e.all.p95 * mm, e.all.max * mm, e.rigid.mean * mm);
   if (e.moving_count > 0)
     n += std::snprintf(b + n, sizeof b - n, " | moving (%d vertices) mean %.3f", e.moving_count, e.moving.mean * mm);
   if (std::isfinite(e.fit_rms)) n += std::snprintf(b + n, sizeof b - n, " | fit rms %.3f mm", e.fit_rms * mm);
@@ -43,6 +63,7 @@ Command add_eval(CLI::App& app, Globals& g) {
     std::string result, truth, json;
     JobOptions job;
     double unit_mm = 1000.0, moving_mm = 1.0;
+    int face_vertices = -1;  // -1: the ICT narrow face on an ICT mesh, none otherwise (face_subset)
   };
   auto st = std::make_shared<State>();
   cmd->add_option("--result", st->result, "R, the mesh to judge")->required();
@@ -57,6 +78,7 @@ Command add_eval(CLI::App& app, Globals& g) {
   cmd->add_option("--json", st->json, "also write the figures to this JSON file");
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
   cmd->add_option("--moving-mm", st->moving_mm, "a vertex 'moves' where |G - F| exceeds this, mm")->capture_default_str();
+  add_face_option(*cmd, st->face_vertices);
   add_depth_options(*cmd, st->job.depth);
   return {cmd, [&g, st, cmd] {
     // These say how to read and align T: without --target, or the depth options without a depth
@@ -83,7 +105,8 @@ Command add_eval(CLI::App& app, Globals& g) {
       F = Fm.positions();
     }
     const Evaluation e = evaluate(R, R.positions(), G.positions(), F.rows() ? &F : nullptr, in ? &in->T : nullptr,
-                                  st->moving_mm / st->unit_mm);
+                                  st->moving_mm / st->unit_mm,
+                                  face_subset(st->face_vertices, G.n_vertices(), "--face-vertices"));
     std::cout << st->result << " vs " << st->truth << ": " << evaluation_line(e, st->unit_mm) << "\n";
     if (!st->json.empty()) {
       OutputBatch batch;

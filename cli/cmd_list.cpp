@@ -26,14 +26,31 @@ void print_family(const Family<T>& f, const std::string& only) {
   std::cout << "\n";
 }
 
+// Each preset with what it expands to, one line of options a user could type instead.
+void print_presets() {
+  std::cout << "presets (--pipeline NAME; an option given beside it wins over the preset's):\n";
+  for (const Preset& p : presets()) {
+    std::string role;
+    if (p.name == kDefaultPreset) role += " (the default of transfer";
+    if (p.name == kTwoFitsDefaultPreset) role += role.empty() ? " (the default of transfer with --target-neutral" : ", also with --target-neutral";
+    if (p.name == kSequencePreset) role += role.empty() ? " (the default of sequence" : ", and of sequence";
+    if (!role.empty()) role += ")";
+    std::cout << "  " << p.name << "  " << p.summary << role << "\n      =";
+    for (const auto& [option, value] : preset_options(p)) std::cout << " " << option << " " << value;
+    std::cout << "\n";
+  }
+  std::cout << "\n";
+}
+
 }  // namespace
 
 Command add_list(CLI::App& app, Globals& g) {
-  auto* cmd = app.add_subcommand("list", "list every strategy and its parameters");
+  auto* cmd = app.add_subcommand("list", "list the presets, and every strategy with its parameters");
   auto family = std::make_shared<std::string>();
   cmd->add_option("family", *family, "only this family")
-      ->check(CLI::IsMember({"correspondence", "filter", "deformation", "transfer"}));
+      ->check(CLI::IsMember({"correspondence", "filter", "deformation", "transfer", "presets"}));
   return {cmd, [&g, family] {
+    if (family->empty() || *family == "presets") print_presets();
     print_family(g.registry.correspondence, *family);
     print_family(g.registry.filter, *family);
     print_family(g.registry.deformation, *family);

@@ -48,7 +48,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("sequence", "animate F from a depth video of B: A.glb, sequence.json");
   struct State {
     SequenceOptions seq;
-    std::string frames, base_frames, out, pipeline = kSequencePipeline;
+    std::string frames, base_frames, out, pipeline = kSequencePreset;
     bool obj = false;
   };
   auto st = std::make_shared<State>();
@@ -75,7 +75,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--fps", st->seq.fps, "frames per second of the video (the animation plays at this rate)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_flag("--obj", st->obj, "also write frame_NNNN.obj, one mesh per frame");
-  cmd->add_option("--pipeline", st->pipeline, "corr+filter+...+deform for every fit (see 'mimic list')")->capture_default_str();
+  cmd->add_option("--pipeline", st->pipeline,
+                  "a preset or corr+filter+...+deform for every fit (see 'mimic list'; the options given here win over a preset's)")
+      ->capture_default_str();
   cmd->add_option_function<std::string>(
       "--transfer", [st](const std::string& s) { st->seq.job.transfer = StrategySpec::parse(s); },
       std::string("transfer strategy for R0 -> R1 of each frame (default ") + kSequenceTransfer + ")");
@@ -93,12 +95,14 @@ Command add_sequence(CLI::App& app, Globals& g) {
   add_schedule_options(*cmd, job.schedule);
   add_depth_options(*cmd, job.depth);
 
-  return {cmd, [&g, st] {
+  return {cmd, [&g, st, cmd] {
     namespace fs = std::filesystem;
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
     SequenceOptions& seq = st->seq;
-    seq.job.pipeline = PipelineSpec::parse(st->pipeline);
+    seq.job.pipeline = resolve_pipeline(st->pipeline, seq.job.schedule, given_on(*cmd));
+    // A preset's pull auto (the seed's) means plane on a depth image, and every frame is one.
+    if (seq.job.schedule.pull == "auto") seq.job.schedule.pull = "plane";
     make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read
     g.registry.transfer.create(seq.job.transfer);
     if (seq.job.has_neutral() && seq.job.base_target_neutral.empty())

@@ -123,8 +123,8 @@ Command add_transfer(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("transfer", "fit the reference mesh F to the target T and write R");
   struct State {
     JobOptions job;
-    std::string out, svg_dir, corr = "ratio", deform = "laplacian", pipeline;
-    std::vector<std::string> filters{"crossing"};
+    std::string out, svg_dir, corr, deform, pipeline;
+    std::vector<std::string> filters;
   };
   auto st = std::make_shared<State>();
   // A later option overrides an earlier one, so a script can append to a base command line.
@@ -135,12 +135,13 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--base-ref", st->job.base_reference, "base points on F: 'i name vertex x y z', 'x y z' or vertex ids")->required();
   cmd->add_option("--base-target", st->job.base_target, "base points on T: 'i name vertex visible x y z', 'x y z' or pixels 'u v'")->required();
   cmd->add_option("-o,--out", st->out, "R, the result mesh; its extension picks the format")->required();
-  cmd->add_option("--corr", st->corr, "correspondence strategy spec (see 'mimic list')")->capture_default_str();
-  cmd->add_option("--filter", st->filters, "pair filter spec, in order; repeat for several; 'none' for none")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
-      ->capture_default_str();
-  cmd->add_option("--deform", st->deform, "deformation strategy spec")->capture_default_str();
-  cmd->add_option("--pipeline", st->pipeline, "the whole pipeline as corr+filter+...+deform (overrides --corr/--filter/--deform)");
+  cmd->add_option("--corr", st->corr, "correspondence strategy spec, in place of the pipeline's (see 'mimic list')");
+  cmd->add_option("--filter", st->filters, "pair filter spec, in order, in place of the pipeline's; repeat for several; 'none' for none")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--deform", st->deform, "deformation strategy spec, in place of the pipeline's");
+  cmd->add_option("--pipeline", st->pipeline,
+                  std::string("a preset (see 'mimic list'; the options given here win over its) or corr+filter+...+deform; "
+                              "without it the preset ") + kDefaultPreset + " (with --target-neutral: " + kTwoFitsDefaultPreset + ")");
   cmd->add_option("--align", st->job.align, "bring T into F's frame from the base points")
       ->check(CLI::IsMember({"none", "rigid", "similarity"}))->capture_default_str();
   cmd->add_option("--align-points", st->job.align_points,
@@ -182,6 +183,16 @@ Command add_transfer(CLI::App& app, Globals& g) {
                            ", and without a neutral image there is a single fit");
     // The depth options (and --camera) also read the neutral view, which may be the depth image.
     check_depth_options(*cmd, extension(job.target) == ".png" || !job.has_neutral() ? job.target : job.target_neutral);
+    const char* fallback = job.has_neutral() ? kTwoFitsDefaultPreset : kDefaultPreset;
+    job.pipeline = resolve_pipeline(st->pipeline.empty() ? fallback : st->pipeline, job.schedule, given_on(*cmd));
+    // Each part given on its own replaces the pipeline's.
+    if (!st->corr.empty()) job.pipeline.correspondence = StrategySpec::parse(st->corr);
+    if (!st->deform.empty()) job.pipeline.deformation = StrategySpec::parse(st->deform);
+    if (cmd->count("--filter") > 0) {
+      job.pipeline.filters.clear();
+      for (const auto& f : st->filters)
+        if (f != "none") job.pipeline.filters.push_back(StrategySpec::parse(f));
+    }
     // A depth image sees its surface along the line of sight only, so a pair pulls along the
     // normal there and does not slide the surface; a cloud or a mesh (the slides' example) is
     // pulled to its points. Measured on the 12 shared targets: README, "How the defaults were chosen".
@@ -190,15 +201,6 @@ Command add_transfer(CLI::App& app, Globals& g) {
     if (icp->count() > 0 && job.align == "none")
       throw InputError("--icp refines the alignment of T to F, and --align none asks for none: "
                        "give --align rigid or similarity, or drop --icp");
-    if (!st->pipeline.empty()) {
-      job.pipeline = PipelineSpec::parse(st->pipeline);
-    } else {
-      job.pipeline.correspondence = StrategySpec::parse(st->corr);
-      job.pipeline.deformation = StrategySpec::parse(st->deform);
-      job.pipeline.filters.clear();
-      for (const auto& f : st->filters)
-        if (f != "none") job.pipeline.filters.push_back(StrategySpec::parse(f));
-    }
     // Build the strategies first: an unknown name or parameter fails before any file is read.
     make_pipeline(g.registry, job.pipeline);
     if (job.has_neutral()) {

@@ -6,6 +6,7 @@
 
 #include "mimic/evaluation.hpp"
 #include "mimic/job.hpp"
+#include "mimic/presets.hpp"
 #include "mimic/registry.hpp"
 
 namespace mimic::cli {
@@ -32,6 +33,8 @@ Command add_view(CLI::App& app, Globals& g);
 // An evaluation as JSON (keys *_mm, in millimetres: `mm` per world unit) and as one line.
 nlohmann::json evaluation_json(const Evaluation& e, double mm);
 std::string evaluation_line(const Evaluation& e, double mm);
+nlohmann::json shape_json(const ShapeError& s, double mm);  // all_mean_mm, ..., face_mean_mm (with a face)
+std::string shape_text(const ShapeError& s, double mm);     // "all 4.123, face 3.456", mm
 
 // For numeric options that must not be negative: CLI::NonNegativeNumber's message would spell
 // out the largest double as the upper bound.
@@ -42,6 +45,18 @@ inline const CLI::Validator kNonNegative(
       return v < 0 ? "must not be negative (got " + text + ")" : std::string();
     },
     "NONNEGATIVE");
+// --face-vertices N into `n` (-1 unless given): the shape measure's face, ids 0..N-1 (face_subset).
+inline void add_face_option(CLI::App& cmd, int& n) {
+  cmd.add_option("--face-vertices", n,
+                 "the shape measure's face is vertex ids 0..N-1 (0: none); default: the ICT narrow face, ids 0..6705, "
+                 "on a mesh of the ICT topology (9409 vertices), none on another")
+      ->check(kNonNegative);
+}
+
+// Whether the user gave `cmd` an option (by any of its names): their options win over a preset's.
+inline std::function<bool(const std::string&)> given_on(const CLI::App& cmd) {
+  return [&cmd](const std::string& option) { return cmd.count(option) > 0; };
+}
 
 // Each of `dirs` that holds every file in `markers`, else the sorted subfolders that do (the
 // shared data's layout: a folder of cases). InputError names a folder that is neither.

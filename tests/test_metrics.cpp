@@ -12,6 +12,7 @@
 
 #include "helpers.hpp"
 #include "mimic/error.hpp"
+#include "mimic/evaluation.hpp"
 #include "mimic/io.hpp"
 #include "mimic/metrics.hpp"
 
@@ -223,6 +224,64 @@ TEST_CASE("metrics: a rigidly moved mesh has large raw error and no rigid-aligne
   const ErrorStats d = rigid_error_stats(dented, G);
   CHECK(d.max == doctest::Approx(0.003).epsilon(0.05));
   CHECK(d.rms <= error_stats(dented, G).rms);
+}
+
+TEST_CASE("metrics: the shape error forgives pose and size: a moved, scaled copy scores zero, a bump its own mean") {
+  // A 21 x 21 grid of spacing 1 cm, symmetric about its centre vertex (220).
+  const Mesh g = test::grid(21, 21, 0.01);
+  const Points flat = g.positions();
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
+  auto moved = [&](const Points& p) { return ((1.3 * p) * rot.transpose()).rowwise() + Eigen::RowVector3d(0.2, -0.1, 0.4); };
+
+  // A copy rotated, moved and scaled by 1.3: all pose and size, no shape.
+  const Points G = bumpy_grid_positions(g);
+  const ErrorStats copy = shape_error_stats(moved(G), G);
+  CHECK(copy.count == 441);
+  CHECK(copy.max < 1e-12);
+  CHECK(rigid_error_stats(moved(G), G).mean > 0.01);  // the rigid fit cannot forgive the size
+  const std::vector<int> some{0, 20, 220, 400, 440, 7};
+  CHECK(shape_error_stats(moved(G), G, &some).max < 1e-12);
+
+  // The truth has a bump of height 3 mm and radius 5 cm at the centre: b = h (1 - r^2/w^2)^2.
+  // Mirror symmetric about the centre in x and in y, it gives the best similarity nothing to
+  // turn, and along z, normal to the plane, nothing to scale: the translation takes its mean,
+  // so the shape error of vertex i is |b_i - mean b|.
+  const double h = 0.003, w = 0.05;
+  Points bumped = flat;
+  Eigen::VectorXd b(flat.rows());
+  std::vector<int> outside;
+  for (int i = 0; i < flat.rows(); ++i) {
+    const double r2 = (flat.row(i) - flat.row(220)).squaredNorm();
+    b[i] = r2 < w * w ? h * std::pow(1 - r2 / (w * w), 2) : 0.0;
+    bumped(i, 2) += b[i];
+    if (b[i] == 0.0) outside.push_back(i);
+  }
+  const double want = (b.array() - b.mean()).abs().mean();
+  const ErrorStats bump = shape_error_stats(moved(flat), bumped);
+  CHECK(want > 1e-4);
+  CHECK(bump.mean == doctest::Approx(want).epsilon(1e-9));
+  CHECK(bump.max == doctest::Approx(h - b.mean()).epsilon(1e-9));
+  // Over the vertices off the bump, aligned on them alone, the shape is exact.
+  CHECK(shape_error_stats(moved(flat), bumped, &outside).max < 1e-12);
+}
+
+TEST_CASE("metrics: the face subset is the ICT narrow face on an ICT mesh, what --face-vertices says, or none") {
+  CHECK(face_subset(-1, kIctVertices, "--face-vertices").size() == 6706);
+  CHECK(face_subset(-1, kIctVertices, "--face-vertices").back() == 6705);
+  CHECK(face_subset(-1, 441, "--face-vertices").empty());  // another topology: no face figure unless asked
+  CHECK(face_subset(0, kIctVertices, "--face-vertices").empty());
+  CHECK(face_subset(40, 441, "--face-vertices").size() == 40);
+  CHECK(contains(input_error_of([] { face_subset(500, 441, "--face-vertices"); }),
+                 "--face-vertices 500: the mesh has 441 vertices"));
+  // shape_error aligns the face on itself: a bump outside it does not reach the face figure.
+  const Mesh g = test::grid(21, 21, 0.01);
+  const Points F = g.positions();
+  Points G = F;
+  G(440, 2) += 0.004;
+  const ShapeError s = shape_error(F, G, face_subset(420, 441, "--face-vertices"));
+  CHECK(s.face.count == 420);
+  CHECK(s.face.max < 1e-12);
+  CHECK(s.all.max > 0.003);
 }
 
 TEST_CASE("metrics: moving vertices are those moved more than the threshold") {

@@ -61,7 +61,7 @@ ErrorStats error_stats(const Points& R, const Points& G, const std::vector<int>*
   return s;
 }
 
-Points rigidly_aligned(const Points& R, const Points& G, const std::vector<int>* fit) {
+Points aligned(const Points& R, const Points& G, const std::vector<int>* fit, Motion motion) {
   check_same_rows(R, G);
   Eigen::VectorXd w;
   if (fit) {
@@ -73,12 +73,14 @@ Points rigidly_aligned(const Points& R, const Points& G, const std::vector<int>*
   } else if (R.rows() == 0) {
     return R;
   }
-  const Similarity T = umeyama(R, G, false, fit ? &w : nullptr);
-  return (R * T.rotation.transpose()).rowwise() + T.translation.transpose();
+  const Similarity T = umeyama(R, G, motion == Motion::similarity, fit ? &w : nullptr);
+  Points moved = R * T.rotation.transpose();
+  if (T.scale != 1.0) moved *= T.scale;
+  return moved.rowwise() + T.translation.transpose();
 }
 
-ErrorStats rigid_error_stats(const Points& R, const Points& G, const std::vector<int>* subset) {
-  return error_stats(rigidly_aligned(R, G, subset), G, subset);
+ErrorStats aligned_error_stats(const Points& R, const Points& G, const std::vector<int>* subset, Motion motion) {
+  return error_stats(aligned(R, G, subset, motion), G, subset);
 }
 
 std::vector<int> moving_vertices(const Points& F, const Points& G, double threshold) {

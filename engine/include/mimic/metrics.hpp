@@ -31,16 +31,32 @@ struct ErrorStats {
 // Over all vertices, or over the vertex ids `subset` (a duplicate id counts twice).
 ErrorStats error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr);
 
-// R moved by the rotation and translation (no scale) that best fit it onto G in the least-squares
-// sense over the vertex ids `fit` (all vertices when null; R unchanged when empty):
-// umeyama(R, G, false).
-Points rigidly_aligned(const Points& R, const Points& G, const std::vector<int>* fit = nullptr);
+// What an alignment of R onto G forgives: rotation and translation (rigid), or those and one
+// uniform scale (similarity).
+enum class Motion { rigid, similarity };
 
-// error_stats after the best rigid fit of R onto G over the same vertices: what is left once a
-// pose offset is forgiven, so rms never exceeds error_stats(R, G, subset).rms. For the pose of
-// the whole face and statistics of a region S, compose instead:
+// R moved by the motion of that kind that best fits it onto G in the least-squares sense over
+// the vertex ids `fit` (all vertices when null; R unchanged when empty):
+// umeyama(R, G, motion == Motion::similarity).
+Points aligned(const Points& R, const Points& G, const std::vector<int>* fit, Motion motion);
+inline Points rigidly_aligned(const Points& R, const Points& G, const std::vector<int>* fit = nullptr) {
+  return aligned(R, G, fit, Motion::rigid);
+}
+
+// error_stats after the best fit of R onto G over the same vertices: what is left once the
+// motion is forgiven, so rms never exceeds error_stats(R, G, subset).rms. For the pose of the
+// whole face and statistics of a region S, compose instead:
 // error_stats(rigidly_aligned(R, G), G, &S).
-ErrorStats rigid_error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr);
+ErrorStats aligned_error_stats(const Points& R, const Points& G, const std::vector<int>* subset, Motion motion);
+inline ErrorStats rigid_error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr) {
+  return aligned_error_stats(R, G, subset, Motion::rigid);
+}
+// The shape error: after the best similarity (Umeyama with scale) over the same vertices, so
+// neither where R sits nor its size counts, only its shape. A fit's pose comes from the base
+// points and its size from B's; judged raw, a fit can beat doing nothing by its pose alone.
+inline ErrorStats shape_error_stats(const Points& R, const Points& G, const std::vector<int>* subset = nullptr) {
+  return aligned_error_stats(R, G, subset, Motion::similarity);
+}
 
 // Ids, ascending, of the vertices with |G_i - F_i| > threshold (world units; 0.001 for 1 mm on
 // the face data): the vertices the expression moves.

@@ -1,0 +1,86 @@
+#include "mimic/presets.hpp"
+
+#include <cstdio>
+
+#include "mimic/error.hpp"
+#include "mimic/sequence.hpp"
+
+namespace mimic {
+
+const std::vector<Preset>& presets() {
+  static const std::vector<Preset> table = [] {
+    std::vector<Preset> t;
+    Preset seed{"seed",
+                "the seed slides' algorithm with the schedule README \"Measured: the seed pipeline\" documents, "
+                "pinned: it stays this when the defaults change",
+                "ratio+crossing+laplacian"};
+    seed.iterations = 6, seed.radius_edges = 1.5, seed.relax = 2.0, seed.step = "linear", seed.pull = "auto";
+    seed.guard_rings = 2, seed.base_rings = 3;
+    t.push_back(seed);
+    // The defaults: a preset without schedule settings takes the command's own.
+    t.push_back({"default", "what a transfer runs when given no pipeline: today the seed's search, filter and "
+                            "deformation with the schedule's defaults", "ratio+crossing+laplacian"});
+    Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
+                           "little weight and pulling along the normal only",
+               "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
+    two.pull = "plane";
+    t.push_back(two);
+    Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
+                          "base points put them (sequence.hpp)", kSequencePipeline};
+    video.pull = "plane";
+    t.push_back(video);
+    return t;
+  }();
+  return table;
+}
+
+const Preset* find_preset(const std::string& name) {
+  for (const Preset& p : presets())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::vector<std::pair<std::string, std::string>> preset_options(const Preset& p) {
+  std::vector<std::pair<std::string, std::string>> out{{"--pipeline", p.pipeline}};
+  auto number = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  if (p.iterations) out.emplace_back("--iterations", std::to_string(*p.iterations));
+  if (p.radius_edges) out.emplace_back("--radius-edges", number(*p.radius_edges));
+  if (p.relax) out.emplace_back("--relax", number(*p.relax));
+  if (p.step) out.emplace_back("--step", *p.step);
+  if (p.pull) out.emplace_back("--pull", *p.pull);
+  if (p.guard_rings) out.emplace_back("--guard-rings", std::to_string(*p.guard_rings));
+  if (p.base_rings) out.emplace_back("--base-rings", std::to_string(*p.base_rings));
+  return out;
+}
+
+PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
+                              const std::function<bool(const std::string& option)>& given) {
+  const Preset* p = find_preset(text);
+  if (!p) {
+    if (text.find('+') == std::string::npos) {
+      std::string names;
+      for (const Preset& q : presets()) names += (names.empty() ? "" : ", ") + q.name;
+      throw InputError("pipeline '" + text + "' is no preset (" + names +
+                       ") and no spec corr+[filter+...]+deform; 'mimic list' shows both");
+    }
+    return PipelineSpec::parse(text);
+  }
+  auto set = [&](const auto& value, auto& field, const char* option) {
+    if (value && !given(option)) field = *value;
+  };
+  set(p->iterations, s.iterations, "--iterations");
+  // A user's --radius sets D itself, so the preset's D in edge lengths would not apply anyway.
+  set(p->radius_edges, s.radius_edges, "--radius-edges");
+  set(p->relax, s.relax, "--relax");
+  set(p->step, s.step, "--step");
+  set(p->pull, s.pull, "--pull");
+  set(p->guard_rings, s.guard_rings, "--guard-rings");
+  set(p->base_rings, s.base_rings, "--base-rings");
+  return PipelineSpec::parse(p->pipeline);
+}
+
+}  // namespace mimic
