@@ -73,7 +73,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
                   "with its own (0: the neutral frame's alone)")
       ->check(kNonNegative)->capture_default_str()->excludes(tn);
   cmd->add_option("--fps", st->seq.fps, "frames per second of the video (the animation plays at this rate)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   cmd->add_flag("--obj", st->obj, "also write frame_NNNN.obj, one mesh per frame");
   cmd->add_option("--pipeline", st->pipeline,
                   "a preset or corr+filter+...+deform for every fit (see 'mimic list'; the options given here win over a preset's)")
@@ -82,14 +82,14 @@ Command add_sequence(CLI::App& app, Globals& g) {
       "--transfer", [st](const std::string& s) { st->seq.job.transfer = StrategySpec::parse(s); },
       std::string("transfer strategy for R0 -> R1 of each frame (default ") + kSequenceTransfer + ")");
   cmd->add_option("--frame-iterations", st->seq.iterations, "fit iterations per frame, from the last frame's fit")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   cmd->add_option("--frame-icp", st->seq.icp, "ICP rounds per frame aligning it onto the neutral view")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--neutral-icp", job.neutral_icp, "ICP rounds for the first frame")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--smooth-cutoff", st->seq.cutoff,
                   "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
       ->capture_default_str();
   add_schedule_options(*cmd, job.schedule);

@@ -65,12 +65,13 @@ class Progress final : public Observer {
 }  // namespace
 
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
-  cmd.add_option("-k,--iterations", s.iterations, "K, the number of iterations")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd.add_option("--radius", s.radius, "D, the search radius, world units (default: --radius-edges mean edges of F)");
+  cmd.add_option("-k,--iterations", s.iterations, "K, the number of iterations")->check(kPositive)->capture_default_str();
+  cmd.add_option("--radius", s.radius, "D, the search radius, world units (default: --radius-edges mean edges of F)")
+      ->check(kPositive);
   cmd.add_option("--radius-edges", s.radius_edges, "D in mean edge lengths of F, when --radius is not given")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   cmd.add_option("--relax", s.relax, "factor on D and on strategies' bounds at the last iteration (1: none)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(kPositive)->capture_default_str();
   cmd.add_option("--step", s.step, "how far vertices go per iteration: linear (k/K), full, slides (the literal formula)")
       ->check(CLI::IsMember({"linear", "full", "slides"}))->capture_default_str();
   if (pull_auto) s.pull = "auto";
@@ -109,7 +110,7 @@ void check_depth_options(const CLI::App& cmd, const std::string& target) {
 }
 
 void add_depth_options(CLI::App& cmd, DepthOptions& d) {
-  cmd.add_option("--stride", d.stride, "depth images: keep every n-th pixel in u and v")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--stride", d.stride, "depth images: keep every n-th pixel in u and v")->check(kPositive)->capture_default_str();
   cmd.add_option("--depth-min", d.min_depth, "depth images: drop pixels nearer than this, metres");
   cmd.add_option("--depth-max", d.max_depth, "depth images: drop pixels farther than this, metres");
   cmd.add_option_function<std::vector<int>>(

@@ -45,6 +45,15 @@ inline const CLI::Validator kNonNegative(
       return v < 0 ? "must not be negative (got " + text + ")" : std::string();
     },
     "NONNEGATIVE");
+// For numeric options that must be above 0 (K, D, a stride). NaN is refused too: it compares
+// false with every bound, and CLI::PositiveNumber let it through (--radius nan ran with the default D).
+inline const CLI::Validator kPositive(
+    [](std::string& text) -> std::string {
+      double v = 0;
+      if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number";
+      return v > 0 ? std::string() : "must be positive (got " + text + ")";
+    },
+    "POSITIVE");
 // --face-vertices N into `n` (-1 unless given): the shape measure's face, ids 0..N-1 (face_subset).
 inline void add_face_option(CLI::App& cmd, int& n) {
   cmd.add_option("--face-vertices", n,

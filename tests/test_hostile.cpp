@@ -1,6 +1,8 @@
 // Hostile input: files whose headers claim more than mimic reads (README, "Limits") are refused
-// with one message naming the file, exit 2 and no output, before anything is allocated; and
-// every fuzz seed and kept finding (tests/regress/<target>/) replays through its fuzz target.
+// with one message naming the file, exit 2 and no output, before anything is allocated; every
+// row of README's "Bad input" table, through the CLI as a user meets it; every fuzz seed and
+// kept finding (tests/regress/<target>/) replays through its fuzz target; and a run killed
+// with SIGKILL leaves no half-written output.
 #include <doctest/doctest.h>
 #include <png.h>
 #include <signal.h>
@@ -15,7 +17,9 @@
 #include <vector>
 
 #include "helpers.hpp"
+#include "mimic/gltf.hpp"
 #include "mimic/io.hpp"
+#include "png_writer.hpp"
 #include "targets.hpp"
 
 using mimic::test::contains;
@@ -145,6 +149,198 @@ TEST_CASE("hostile: a NaN strategy parameter and an integer out of int's range a
   expect_error(c.args("--deform arap:iterations=1e300"), "parameter 'iterations' must be an integer, got '1e300'", c.out);
 }
 
+// ---- README, "Bad input": one test per row group, each file as a user would hand it over ----
+
+namespace {
+// The grid case's F.obj as text, with `extra` lines appended (more vertices or faces).
+std::string grid_obj(const Case& c, const std::string& extra = "") { return mimic::test::read_file(c.ref) + extra; }
+}  // namespace
+
+TEST_CASE("bad input: a mesh that is missing, empty, truncated, garbage, or has a NaN or Inf coordinate") {
+  const Case c;
+  const std::string obj = c.dir + "/bad.obj";
+  expect_error(c.args("-r " + c.dir + "/absent.obj"), c.dir + "/absent.obj: cannot open file (missing or unreadable)",
+               c.out);
+  write_file(obj, "");
+  expect_error(c.args("-r " + obj), obj + ": the mesh has no vertices", c.out);
+  const std::string whole = grid_obj(c);
+  write_file(obj, whole.substr(0, whole.find("\nf ") + 6));  // cut inside the first face
+  expect_error(c.args("-r " + obj), obj + ": line 101: a face needs at least 3 vertices", c.out);
+  std::string garbage;
+  for (int i = 0; i < 1024; ++i) garbage += static_cast<char>((i * 37) % 256);  // fixed bytes, no newline structure
+  write_file(obj, garbage);
+  expect_error(c.args("-r " + obj), obj + ": the mesh has no vertices", c.out);
+  const std::string ply = c.dir + "/bad.ply";
+  write_file(ply, garbage);
+  expect_error(c.args("-r " + ply), ply + ": not a PLY file (no 'ply' magic)", c.out);
+  for (const std::string bad : {"nan", "inf", "-inf"}) {
+    write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 " + bad + " 0\nf 1 2 3\n");
+    expect_error(c.args("-r " + obj), obj + ": vertex 2 has a non-finite coordinate", c.out);
+  }
+}
+
+TEST_CASE("bad input: a mesh that is not one clean surface (zero-area or degenerate faces, duplicate or isolated "
+          "vertices, non-manifold edges)") {
+  const Case c;
+  const std::string obj = c.dir + "/bad.obj";
+  // The grid's 100 v lines and 162 f lines take lines 1-262. Its vertex 1 is (0, 0, 2.025),
+  // 2 is (1, 0, 1.625) and 12 is (1, 1, 1.225); faces 1 2 12 and 1 12 11 hold edge 1-12.
+  write_file(obj, grid_obj(c, "v 0.5 0 1.825\nf 1 101 2\n"));  // on the line from 1 to 2
+  expect_error(c.args("-r " + obj), obj + ": face 162 (vertices 0, 100, 1) has zero area: its corners lie on one line",
+               c.out);
+  write_file(obj, grid_obj(c, "f 1 1 2\n"));
+  expect_error(c.args("-r " + obj), obj + ": line 263: a face uses the same vertex twice (a degenerate face)", c.out);
+  write_file(obj, grid_obj(c, "f 1 2 500\n"));
+  expect_error(c.args("-r " + obj), obj + ": line 263: a face names vertex 500, and only 100 are defined before it",
+               c.out);
+  write_file(obj, grid_obj(c, "v 50 50 50\n"));
+  expect_error(c.args("-r " + obj), obj + ": vertex 100 is in no face (an isolated vertex)", c.out);
+  // A copy of vertex 1 in a triangle of its own: the surface is torn there.
+  write_file(obj, grid_obj(c, "v 0 0 2.025\nv 0 -1 3\nv 1 -1 3\nf 101 102 103\n"));
+  expect_error(c.args("-r " + obj),
+               obj + ": vertices 0 and 100 are at the same place (a duplicate vertex, or a face split off at a "
+                     "non-manifold edge); weld them or remove one",
+               c.out);
+  // A third face on edge 1-12, and a face along the border edge 1-2 the way its neighbour runs it.
+  write_file(obj, grid_obj(c, "v 0.5 0.5 3\nf 12 1 101\n"));
+  expect_error(c.args("-r " + obj), obj + ": line 264: the face makes the mesh non-manifold", c.out);
+  write_file(obj, grid_obj(c, "v 0.5 -1 1\nf 1 2 101\n"));
+  expect_error(c.args("-r " + obj), obj + ": line 264: the face makes the mesh non-manifold", c.out);
+  // Through OpenMesh's OFF reader, which drops a face that repeats a vertex without a word.
+  const std::string off = c.dir + "/bad.off";
+  write_file(off, "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 1 3\n");
+  expect_error(c.args("-r " + off), off + ": the header claims 2 faces and only 1 could be read", c.out);
+}
+
+TEST_CASE("bad input: a mesh of one triangle is read and fitted: its corners are the base points") {
+  const Case c;
+  const std::string obj = c.dir + "/one.obj", bref = c.dir + "/one_ref.txt", btgt = c.dir + "/one_tgt.txt";
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  write_file(bref, "0\n1\n2\n");
+  write_file(btgt, "0 0 0.1\n1 0 0.1\n0 1 0.1\n");
+  const auto r = mimic::test::run_mimic(c.args("-r " + obj + " --base-ref " + bref + " --base-target " + btgt));
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const mimic::Mesh R = mimic::read_mesh(c.out);
+  CHECK(R.n_vertices() == 3);
+  CHECK(R.positions().allFinite());
+}
+
+TEST_CASE("bad input: a target cloud that is missing, empty, truncated, garbage, or has a NaN coordinate") {
+  const Case c;
+  const std::string xyz = c.dir + "/bad.xyz", ply = c.dir + "/bad.ply";
+  expect_error(c.args("-t " + c.dir + "/absent.xyz"), c.dir + "/absent.xyz: cannot open file", c.out);
+  write_file(xyz, "");
+  expect_error(c.args("-t " + xyz), xyz + ": the target has no points", c.out);
+  write_file(xyz, "0 0 0\n1 0 0\n1 1");
+  expect_error(c.args("-t " + xyz), xyz + ": line 3: expected 'x y z' or 'x y z nx ny nz'", c.out);
+  write_file(xyz, "0 0 0\nhello world again\n");
+  expect_error(c.args("-t " + xyz), xyz + ": line 2: 'hello' is not a number", c.out);
+  // A stream's >> stopped at "nan" and the line was skipped as if blank.
+  write_file(xyz, "0 0 0\n1 0 0\nnan 1 0\n");
+  expect_error(c.args("-t " + xyz), xyz + ": point 2 has a non-finite coordinate", c.out);
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "end_header\n0 0 0\n1 0 0\n");
+  expect_error(c.args("-t " + ply), ply + ": the header claims 3 'vertex' elements, more than the 13 bytes after it can "
+                                     "hold (truncated?)", c.out);
+  write_file(ply, "this is not a PLY\n");
+  expect_error(c.args("-t " + ply), ply + ": not a PLY file (no 'ply' magic)", c.out);
+}
+
+TEST_CASE("bad input: base points that are missing, empty, garbage, coincide, lie on one line, or name a vertex out "
+          "of range") {
+  const Case c;
+  const std::string b = c.dir + "/b.txt";
+  expect_error(c.args("--base-target " + c.dir + "/absent.txt"), c.dir + "/absent.txt: cannot open file", c.out);
+  write_file(b, "# only a comment\n");
+  expect_error(c.args("--base-target " + b), b + ": no base points in the file", c.out);
+  write_file(b, "hello world\n");
+  expect_error(c.args("--base-target " + b), b + ": base point 0: expected 'i name vertex visible x y z' or 'x y z'",
+               c.out);
+  write_file(b, "1 2 3\n1 2 zz\n1 2 4\n5 6 7\n");
+  expect_error(c.args("--base-target " + b), b + ": base point 1: 'zz' is not a number", c.out);
+  write_file(b, "11\n11\n81\n88\n");
+  expect_error(c.args("--base-ref " + b), b + ": base points 0 and 1 are at the same place on the reference (vertex 11)",
+               c.out);
+  write_file(b, "1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n");
+  expect_error(c.args("--base-target " + b), b + ": the usable base points all coincide", c.out);
+  write_file(b, "1 1 0\n2 2 0\n3 3 0\n4 4 0\n");
+  expect_error(c.args("--base-target " + b), b + ": the usable base points are collinear", c.out);
+  write_file(b, "1 1 0\n2 2 1\n3 3 2\n4 4 3\n");  // on the reference as points, not vertex ids
+  expect_error(c.args("--base-ref " + b), b + ": the usable base points are collinear", c.out);
+  write_file(b, "11\n18\n81\n100\n");
+  expect_error(c.args("--base-ref " + b), b + ": base point 3: vertex id 100 is not a vertex of the reference (it has 100)",
+               c.out);
+  write_file(b, "11\n18\n81\n-1\n");
+  expect_error(c.args("--base-ref " + b), b + ": base point 3: vertex id -1 is not a vertex of the reference", c.out);
+  // Two target base points at one place are accepted: quantised depth does that (base_points.cpp).
+  write_file(b, "1.1 1 0.945\n1.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
+  CHECK(mimic::test::run_mimic(c.args("--base-target " + b)).code == 0);
+}
+
+TEST_CASE("bad input: depth that is all zero, 8-bit, RGB, of another size than camera.json says; camera.json "
+          "missing or garbage") {
+  const Case c;
+  const std::string png = c.dir + "/depth.png", cam = c.dir + "/camera.json", px = c.dir + "/px.txt";
+  write_file(cam, R"({"fx": 50, "fy": 50, "cx": 19.5, "cy": 14.5, "width": 40, "height": 30, "depth_scale": 0.001})");
+  write_file(px, "5 5\n30 5\n5 25\n30 25\n");
+  const std::string depth = "-t " + png + " --camera " + cam + " --base-target " + px;
+  mimic::test::write_png(png, 40, 30, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(40 * 30, 0));
+  expect_error(c.args(depth), png + ": no valid depth", c.out);
+  mimic::test::write_png(png, 40, 30, 8, PNG_COLOR_TYPE_GRAY, std::vector<int>(40 * 30, 100));
+  expect_error(c.args(depth),
+               png + ": a depth image must be a 16-bit single-channel (grayscale) PNG; this one is 8-bit grayscale", c.out);
+  mimic::test::write_png(png, 40, 30, 16, PNG_COLOR_TYPE_RGB, std::vector<int>(40 * 30 * 3, 1000));
+  expect_error(c.args(depth), png + ": a depth image must be a 16-bit single-channel (grayscale) PNG; this one is 16-bit RGB",
+               c.out);
+  mimic::test::write_png(png, 20, 30, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(20 * 30, 1000));
+  expect_error(c.args(depth), png + ": the depth image is 20x30 but the camera is 40x30", c.out);
+  write_file(png, "not an image\n");
+  expect_error(c.args(depth), png + ": not a PNG", c.out);
+  mimic::test::write_png(png, 40, 30, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(40 * 30, 1000));
+  expect_error(c.args("-t " + png + " --camera " + c.dir + "/absent.json --base-target " + px),
+               c.dir + "/absent.json: cannot open", c.out);
+  write_file(cam, "{\"fx\": 50,");
+  expect_error(c.args(depth), cam + ": not valid JSON", c.out);
+  write_file(cam, R"({"fx": 50, "fy": 50, "cx": 19.5, "cy": 14.5, "width": 40, "height": 30})");
+  expect_error(c.args(depth), cam + ": missing key \"depth_scale\"", c.out);
+}
+
+TEST_CASE("bad input: a mesh in millimetres with a target in metres is named as a scale mismatch") {
+  const Case c;
+  // F scaled by 1000: the grid case's target and base points stay as they are.
+  std::string mm;
+  std::istringstream in(mimic::test::read_file(c.ref));
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string key;
+    double x, y, z;
+    if (ls >> key && key == "v" && ls >> x >> y >> z)
+      mm += "v " + std::to_string(1000 * x) + " " + std::to_string(1000 * y) + " " + std::to_string(1000 * z) + "\n";
+    else
+      mm += line + "\n";
+  }
+  const std::string obj = c.dir + "/F_mm.obj";
+  write_file(obj, mm);
+  expect_error(c.args("-r " + obj), c.btgt + ": the base points spread 1e+03 times narrower than on the reference " +
+                                        c.bref + " (millimetres against metres?)",
+               c.out);
+  // A similarity fits the scale, so that is allowed (the README's way for a target of unknown scale).
+  CHECK(mimic::test::run_mimic(c.args("-r " + obj + " --align similarity --radius 1200")).code == 0);
+}
+
+TEST_CASE("bad input: options out of range (K, D, NaN or negative weights)") {
+  const Case c;
+  expect_error(c.args("-k -1"), "--iterations: must be positive (got -1)", c.out);
+  expect_error(c.args("-k 0"), "--iterations: must be positive (got 0)", c.out);
+  for (const std::string d : {"0", "-1", "nan"})
+    expect_error(c.args("--radius " + d), "--radius: must be positive (got " + d + ")", c.out);
+  expect_error(c.args("--deform laplacian:weight=nan"), "laplacian: parameter 'weight' must be a number, got 'nan'", c.out);
+  expect_error(c.args("--deform laplacian:base_weight=-1"), "laplacian: weights must not be negative", c.out);
+  expect_error(c.args("--filter distance:k=-1"), "distance: k must be >= 0", c.out);
+  expect_error(c.args("--deform arap:iterations=1e300"), "parameter 'iterations' must be an integer, got '1e300'", c.out);
+}
+
 // Each seed in fuzz/corpus/<target>/ and each kept finding in tests/regress/<target>/ through its
 // fuzz target's function: refused with InputError or read, never anything else (the sanitized
 // suite, scripts/test.sh --sanitize, also sees memory errors and undefined behaviour).
@@ -170,9 +366,9 @@ TEST_CASE("hostile: every fuzz seed and kept finding replays without a failure")
 
 namespace {
 // Starts `mimic args` (split on spaces, no shell, so the signal reaches mimic itself), waits
-// until a file named ".tmp-*" appears in `dir` (an output being written) or mimic ends, then
-// kills it with SIGKILL. Returns whether it was still running when killed.
-bool kill_while_writing(const std::string& args, const std::string& dir) {
+// until a file whose name starts with `prefix` appears in `dir` (".tmp-": an output being
+// written) or mimic ends, then kills it with SIGKILL. Returns whether it was still running.
+bool kill_while_writing(const std::string& args, const std::string& dir, const std::string& prefix = ".tmp-") {
   std::vector<std::string> words{MIMIC_EXE};
   std::istringstream ss(args);
   for (std::string w; ss >> w;) words.push_back(w);
@@ -187,8 +383,9 @@ bool kill_while_writing(const std::string& args, const std::string& dir) {
   }
   int status = 0;
   while (waitpid(pid, &status, WNOHANG) == 0) {
-    for (const auto& e : std::filesystem::directory_iterator(dir))
-      if (e.path().filename().string().rfind(".tmp-", 0) == 0) {
+    std::error_code ec;  // `dir` may not exist yet
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (e.path().filename().string().rfind(prefix, 0) == 0) {
         kill(pid, SIGKILL);
         waitpid(pid, &status, 0);
         return WIFSIGNALED(status);
@@ -219,4 +416,41 @@ TEST_CASE("hostile: a transfer killed with SIGKILL while writing leaves each out
     for (const auto& p : unfinished) std::filesystem::remove(p);
   }
   CHECK(killed > 0);  // the kill did land while files were being written
+}
+
+TEST_CASE("hostile: a sequence killed with SIGKILL mid-run or while writing leaves no half-written A.glb or "
+          "sequence.json") {
+  const std::string seqs = mimic::test::shared_path("data/sequences");
+  MIMIC_REQUIRE_SHARED(seqs);
+  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = mimic::test::temp_dir(), out = dir + "/out";
+  std::string frames, bases;
+  for (int k = 0; k < 16; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d", k);
+    frames += s + "depth/noisy/" + name + ".png\n";
+    bases += s + "landmarks/noisy/" + name + ".txt\n";
+  }
+  write_file(dir + "/frames.txt", frames);
+  write_file(dir + "/bases.txt", bases);
+  const std::string args = "-q sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
+                           "camera.json --frames " + dir + "/frames.txt --base-target " + dir + "/bases.txt -o " + out;
+  // Mid-run: the frames' temporary file (.frames-A.glb) exists from the first frame on.
+  REQUIRE(kill_while_writing(args, out, ".frames-"));
+  CHECK_FALSE(mimic::test::exists(out + "/A.glb"));
+  CHECK_FALSE(mimic::test::exists(out + "/sequence.json"));
+  // While writing: a whole run's outputs first, then runs of another answer (one iteration a
+  // frame) killed as their outputs are renamed into place; each file is then the old or a new whole one.
+  const auto first = mimic::test::run_mimic(args);
+  CAPTURE(first.out);
+  REQUIRE(first.code == 0);
+  const std::string old_glb = mimic::test::read_file(out + "/A.glb"), old_json = mimic::test::read_file(out + "/sequence.json");
+  int killed = 0;
+  for (int run = 0; run < 6; ++run) {
+    CAPTURE(run);
+    killed += kill_while_writing(args + " --frame-iterations 1", out);
+    const std::string glb = mimic::test::read_file(out + "/A.glb"), json = mimic::test::read_file(out + "/sequence.json");
+    if (glb != old_glb) CHECK(mimic::read_glb_animation(out + "/A.glb").frames.size() == 16);
+    if (json != old_json) CHECK(nlohmann::json::accept(json));
+  }
+  CHECK(killed > 0);
 }

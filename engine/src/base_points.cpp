@@ -77,8 +77,55 @@ void BasePoints::validate(const std::string& ref_file, const std::string& target
     }
     return false;
   };
+  // Two base points on one vertex of F is a mistake in the file. Two at one place on the target
+  // is not: a depth camera's quantised depth and a detector's nearest valid pixel do it (12 times
+  // in the shared video's landmark files).
+  for (size_t a = 0; a < ids.size(); ++a)
+    for (size_t b = a + 1; b < ids.size(); ++b)
+      if (ref_anchor.row(ids[a]) == ref_anchor.row(ids[b]))
+        input_error(ref_file, "base points " + std::to_string(ids[a]) + " and " + std::to_string(ids[b]) +
+                                  " are at the same place on the reference" +
+                                  (ref_vertex[ids[a]] >= 0 ? " (vertex " + std::to_string(ref_vertex[ids[a]]) + ")" : ""));
+  auto all_at_one = [&](const Points& P) {
+    for (int l : ids)
+      if (P.row(l) != P.row(ids[0])) return false;
+    return true;
+  };
+  if (all_at_one(target)) input_error(target_file, "the usable base points all coincide");
   if (!spans(target)) input_error(target_file, "the usable base points are collinear");
   if (!spans(ref_anchor)) input_error(ref_file, "the usable base points are collinear");
+}
+
+double BasePoints::spread_ratio() const {
+  const auto ids = usable_ids();
+  auto spread = [&](const Points& P) {
+    Vec3 c = Vec3::Zero();
+    for (int l : ids) c += P.row(l).transpose();
+    c /= static_cast<double>(ids.size());
+    double s = 0;
+    for (int l : ids) s += (P.row(l).transpose() - c).squaredNorm();
+    return std::sqrt(s / static_cast<double>(ids.size()));
+  };
+  return spread(target) / spread(ref_anchor);
+}
+
+void BasePoints::check_scale(const std::string& ref_file, const std::string& target_file) const {
+  // Two faces differ in size by a few tens of percent; a factor of 3 is a unit, not a face.
+  const double r = spread_ratio();
+  if (r <= 3.0 && r >= 1.0 / 3.0) return;
+  const double big = r > 1 ? r : 1 / r;
+  std::ostringstream ratio;
+  ratio.precision(3);
+  ratio << big;
+  const std::string units =
+      std::abs(big / 1000 - 1) < 0.2 ? " (millimetres against metres?)"
+      : std::abs(big / 100 - 1) < 0.2 ? " (centimetres against metres?)"
+      : std::abs(big / 25.4 - 1) < 0.2 ? " (millimetres against inches?)"
+                                       : "";
+  input_error(target_file, "the base points spread " + ratio.str() + " times " + (r > 1 ? "wider" : "narrower") +
+                               " than on the reference " + ref_file + units +
+                               ": the two are in different units. Convert one, or give --align similarity "
+                               "to fit the scale");
 }
 
 }  // namespace mimic

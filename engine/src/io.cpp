@@ -5,6 +5,8 @@
 #include "mimic/io.hpp"
 // clang-format on
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -95,7 +97,7 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
   std::vector<TriMesh::VertexHandle> face;
   bool other = false;
   long line = 0;
-  auto bad = [&](const char* what) { input_error(path, "line " + std::to_string(line) + ": " + what); };
+  auto bad = [&](const std::string& what) { input_error(path, "line " + std::to_string(line) + ": " + what); };
   const char* p = text.data();
   const char* const end = p + text.size();
   auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
@@ -129,12 +131,24 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
         if (r.ec != std::errc() || i == 0) bad("a face's vertices are numbered from 1 ('f 1 2 3')");
         p = r.ptr;
         while (p < eol && !blank(*p)) ++p;  // "/vt/vn"
-        face.emplace_back(static_cast<int>(i > 0 ? i - 1 : nv + i));  // negative: from the end
+        const long v = i > 0 ? i - 1 : nv + i;  // negative: from the end
+        if (v < 0 || v >= nv)
+          bad("a face names vertex " + std::to_string(i) + ", and only " + std::to_string(nv) +
+              " are defined before it");
+        face.emplace_back(static_cast<int>(v));
       }
       if (face.size() < 3) bad("a face needs at least 3 vertices");
       if (static_cast<long>(m.n_faces()) >= kMaxFaces)
         input_error(path, "more than " + std::to_string(kMaxFaces) + " faces; mimic reads at most that many");
-      importer.add_face(face);
+      // OpenMesh's importer drops a face that repeats a vertex, and splits one that would make
+      // an edge or a vertex non-manifold off onto copies of its corners; either way F would not
+      // be the surface the file describes, so say which line.
+      for (size_t a = 0; a < face.size(); ++a)
+        for (size_t b = a + 1; b < face.size(); ++b)
+          if (face[a] == face[b]) bad("a face uses the same vertex twice (a degenerate face)");
+      if (!importer.add_face(face).is_valid() || static_cast<long>(m.n_vertices()) != nv)
+        bad("the face makes the mesh non-manifold: one of its edges already has two faces or runs "
+            "the same way as its neighbour's (flipped orientation), or a corner would join two fans");
     } else if (!(key.empty() || key[0] == '#' || key == "vt" || key == "vn" || key == "g" || key == "o" || key == "s" ||
                  key == "usemtl" || key == "mtllib")) {
       other = true;
@@ -221,18 +235,20 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
 }
 
 // OpenMesh's PLY, OFF and OM readers reserve what the header claims before reading the data.
-void check_header_counts(const std::string& path, const std::string& ext) {
+// Returns the faces the header claims (-1 where it says nothing: STL, OM).
+long long check_header_counts(const std::string& path, const std::string& ext) {
   std::ifstream in(path, std::ios::binary);
   const long long bytes = file_bytes(path);
   if (ext == ".ply") {
-    read_ply_header(path, in);
+    for (const auto& e : read_ply_header(path, in).elements)
+      if (e.name == "face") return e.count;
   } else if (ext == ".off") {
     // "[ST][C][N][4][n]OFF", then "nV nF nE". OpenMesh's reader takes the next two words as
     // the counts, whatever they are: a comment there made it reserve 2e9 vertices (found by
     // fuzz_mesh), and the counts of binary OFF are not checked here, so both are refused.
     std::string magic, word;
     in >> magic;
-    if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) return;
+    if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) return -1;
     long long nv = 0, nf = 0;
     in >> word;
     if (word == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
@@ -242,13 +258,51 @@ void check_header_counts(const std::string& path, const std::string& ext) {
     // A vertex takes at least "0 0 0\n", a face "3 0 1 2\n".
     require_count(path, "vertices", nv, kMaxVertices, 6, bytes);
     require_count(path, "faces", nf, kMaxFaces, 8, bytes - 6 * nv);
+    return nf;
   } else if (ext == ".om") {
     unsigned char h[16];
-    if (!in.read(reinterpret_cast<char*>(h), sizeof h) || h[0] != 'O' || h[1] != 'M') return;
+    if (!in.read(reinterpret_cast<char*>(h), sizeof h) || h[0] != 'O' || h[1] != 'M') return -1;
     auto u32 = [&](int at) { return static_cast<long long>(h[at] | h[at + 1] << 8 | h[at + 2] << 16) | static_cast<long long>(h[at + 3]) << 24; };
     // Little-endian as written on every host mimic runs on; a vertex's position alone is 12 bytes.
     require_count(path, "vertices", u32(4), kMaxVertices, 12, bytes);
     require_count(path, "faces", u32(8), kMaxFaces, 1, bytes);
+  }
+  return -1;
+}
+
+// F is deformed as one surface, and its Laplacian, normals and crossing tests assume every
+// vertex is a corner of some triangle, no two vertices coincide and every triangle has an area.
+// OpenMesh's readers accept all three quietly (and split a non-manifold face off onto copies of
+// its corners, which then coincide), so they are refused here, naming the first one.
+void check_surface(const std::string& path, const TriMesh& m) {
+  for (auto vh : m.vertices())
+    if (m.is_isolated(vh))
+      input_error(path, "vertex " + std::to_string(vh.idx()) + " is in no face (an isolated vertex)");
+  std::vector<int> order(m.n_vertices());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  auto at = [&](int i) {
+    const auto& p = m.point(TriMesh::VertexHandle(i));
+    return std::array<double, 3>{p[0], p[1], p[2]};
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return at(a) < at(b) || (at(a) == at(b) && a < b); });
+  for (size_t i = 1; i < order.size(); ++i)
+    if (at(order[i]) == at(order[i - 1]))
+      input_error(path, "vertices " + std::to_string(order[i - 1]) + " and " + std::to_string(order[i]) +
+                            " are at the same place (a duplicate vertex, or a face split off at a non-manifold "
+                            "edge); weld them or remove one");
+  for (auto fh : m.faces()) {
+    std::vector<OpenMesh::Vec3d> c;
+    std::string ids;
+    for (auto vh : m.fv_range(fh)) {
+      const auto& p = m.point(vh);
+      c.emplace_back(p[0], p[1], p[2]);
+      ids += (ids.empty() ? "" : ", ") + std::to_string(vh.idx());
+    }
+    const double longest = std::max({(c[1] - c[0]).sqrnorm(), (c[2] - c[1]).sqrnorm(), (c[0] - c[2]).sqrnorm()});
+    // Relative to its longest edge, so the test means the same in metres and in millimetres.
+    if (((c[1] - c[0]) % (c[2] - c[0])).norm() <= 1e-12 * longest)
+      input_error(path, "face " + std::to_string(fh.idx()) + " (vertices " + ids +
+                            ") has zero area: its corners lie on one line (a degenerate face)");
   }
 }
 
@@ -262,8 +316,14 @@ Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
   OpenMesh::IO::Options opt;
   if (ext == ".obj" && !read_simple_obj(path, m)) m = TriMesh();
   if (m.n_vertices() == 0) {
-    check_header_counts(path, ext);  // OpenMesh's readers reserve what a header claims
+    const long long claimed = check_header_counts(path, ext);  // OpenMesh's readers reserve what a header claims
     if (!OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
+    // OpenMesh drops a face that repeats a vertex or names one that does not exist, quietly
+    // (a polygon becomes several triangles, so only fewer is a loss).
+    if (!allow_no_faces && claimed >= 0 && static_cast<long long>(m.n_faces()) < claimed)
+      input_error(path, "the header claims " + std::to_string(claimed) + " faces and only " +
+                            std::to_string(m.n_faces()) +
+                            " could be read (a face uses a vertex twice or one that does not exist)");
   }
   if (static_cast<long>(m.n_vertices()) > kMaxVertices || static_cast<long>(m.n_faces()) > kMaxFaces)
     input_error(path, "more than " + std::to_string(kMaxVertices) + " vertices or " + std::to_string(kMaxFaces) +
@@ -275,6 +335,7 @@ Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       input_error(path, "vertex " + std::to_string(vh.idx()) + " has a non-finite coordinate");
   }
+  if (!allow_no_faces) check_surface(path, m);
   return Mesh(std::move(m));
 }
 
@@ -347,10 +408,16 @@ void read_xyz_cloud(const std::string& path, Target& T) {
   while (std::getline(in, line)) {
     ++lineno;
     if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    // Word by word with strtod, which reads "nan" and "inf" (read_target then names the point):
+    // a stream's >> stops at the first word it cannot read, so a line "nan 0 0" was skipped.
     std::istringstream ls(line);
     std::vector<double> v;
-    double x;
-    while (ls >> x) v.push_back(x);
+    for (std::string word; ls >> word;) {
+      char* end = nullptr;
+      v.push_back(std::strtod(word.c_str(), &end));
+      if (*end != '\0')
+        input_error(path, "line " + std::to_string(lineno) + ": '" + word + "' is not a number");
+    }
     if (v.empty()) continue;
     if (v.size() != 3 && v.size() != 6)
       input_error(path, "line " + std::to_string(lineno) + ": expected 'x y z' or 'x y z nx ny nz'");

@@ -98,6 +98,8 @@ Inputs load_inputs(const JobOptions& opt) {
       in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +
                             " is not on a vertex; it is a fixed anchor and is not constrained");
   in.base.validate(opt.base_reference, opt.base_target, &in.warnings);
+  // A rigid alignment keeps T's scale, so a mesh in mm and a target in m would fit nothing.
+  if (opt.align != "similarity") in.base.check_scale(opt.base_reference, opt.base_target);
   in.ms_load = ms_since(t0);
 
   const auto t1 = Clock::now();

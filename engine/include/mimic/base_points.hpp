@@ -27,6 +27,12 @@ struct BasePoints {
   // Throws InputError naming `ref_file` / `target_file`. Missing pairs are reported in `warnings`.
   void validate(const std::string& ref_file, const std::string& target_file,
                 std::vector<std::string>* warnings) const;
+  // The usable target base points' RMS spread about their centroid over the reference's: about
+  // 1 for two faces in one unit, 1000 for a mesh in millimetres and a target in metres.
+  double spread_ratio() const;
+  // For a rigid alignment (or none), which keeps T's scale: throws InputError naming both files
+  // when spread_ratio() is beyond 3 either way. Call after validate().
+  void check_scale(const std::string& ref_file, const std::string& target_file) const;
 };
 
 }  // namespace mimic
