@@ -51,7 +51,11 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(last["ms"].contains("deform"));
   // --pull auto pulls a cloud's pairs to its points; the report says which pull ran.
   CHECK(report["schedule"]["pull"] == "point");
-  // The RMS is measured at the last iteration only, unless asked for at every one.
+  // The RMS is reporting only: measured when asked for, at the end (--rms) or at every iteration.
+  CHECK(report["iterations"][1]["rms"].is_null());
+  CHECK(report["totals"]["final_rms"].is_null());
+  REQUIRE(run_mimic(c.args("--filter none --rms")).code == 0);
+  report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].get<double>() > 0);
   REQUIRE(run_mimic(c.args("--filter none --rms-every-iteration")).code == 0);
@@ -255,36 +259,84 @@ TEST_CASE("cli: with --icp the report's base-point residual is the one of the tr
 }
 
 namespace {
-// The report without its times ("ms" objects), which are the one thing a rerun may change.
+// A report without its times ("ms" objects and frames/s), the one thing a rerun may change.
 nlohmann::json without_times(nlohmann::json j) {
   if (j.is_object()) {
     j.erase("ms");
+    j.erase("frames_per_second");
     for (auto& [key, value] : j.items()) value = without_times(value);
   } else if (j.is_array()) {
     for (auto& value : j) value = without_times(value);
   }
   return j;
 }
-}  // namespace
 
-TEST_CASE("cli: the same answer at any thread count and on every run, byte for byte (two fits on shared c01)") {
-  const std::string faces = mimic::test::shared_faces();
-  MIMIC_REQUIRE_SHARED(faces);
-  const std::string c = faces + "/c01_jaw_open_A-id0_B-id1/", dir = mimic::test::temp_dir();
-  // Two fits cover both searches' threads, the neutral alignment's ICP, the transfer and its guard.
-  const std::string args = "transfer -r " + c + "A_neutral.obj -t " + c + "B_expr_depth.png --camera " + c +
-                           "camera.json --base-ref " + c + "A_landmarks.txt --base-target " + c +
-                           "B_landmarks.txt --target-neutral " + c + "B_neutral_depth.png --base-target-neutral " + c +
-                           "B_landmarks_neutral.txt -o ";
+// Runs `mimic -q <threads> args -o <dir>/<i>/<out>` for each thread setting and checks that
+// every run wrote the same bytes as the first: `files` byte for byte, `reports` as JSON
+// without their times.
+void check_same_outputs(const std::string& args, const std::string& out, const std::vector<std::string>& files,
+                        const std::vector<std::string>& reports) {
+  const std::string dir = mimic::test::temp_dir();
+  // 1 against 2 threads, and 2 twice: OpenMP's schedule differs from run to run.
   const std::vector<std::string> runs = {"--threads 1", "--threads 2", "--threads 2"};
-  for (size_t i = 0; i < runs.size(); ++i) REQUIRE(run_mimic("-q " + runs[i] + " " + args + dir + "/" + std::to_string(i) + "/R.obj").code == 0);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const auto r = run_mimic("-q " + runs[i] + " " + args + " -o " + dir + "/" + std::to_string(i) + "/" + out);
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+  }
   for (size_t i = 1; i < runs.size(); ++i) {
     CAPTURE(runs[i]);
-    for (const char* f : {"R.obj", "R.correspondence.csv", "R.displacement.csv", "R.fit_neutral.obj", "R.fit_expression.obj"}) {
+    const std::string a = dir + "/0/", b = dir + "/" + std::to_string(i) + "/";
+    for (const auto& f : files) {
       CAPTURE(f);
-      CHECK(read_file(dir + "/0/" + f) == read_file(dir + "/" + std::to_string(i) + "/" + f));
+      REQUIRE(mimic::test::exists(a + f));
+      CHECK(read_file(a + f) == read_file(b + f));
     }
-    CHECK(without_times(nlohmann::json::parse(read_file(dir + "/0/R.report.json"))) ==
-          without_times(nlohmann::json::parse(read_file(dir + "/" + std::to_string(i) + "/R.report.json"))));
+    for (const auto& f : reports) {
+      CAPTURE(f);
+      CHECK(without_times(nlohmann::json::parse(read_file(a + f))) ==
+            without_times(nlohmann::json::parse(read_file(b + f))));
+    }
   }
+}
+}  // namespace
+
+TEST_CASE("cli: the same answer at any thread count and on every run, byte for byte (one fit and two fits on shared "
+          "c01)") {
+  const std::string faces = mimic::test::shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + "/c01_jaw_open_A-id0_B-id1/";
+  const std::string one = "transfer -r " + c + "A_neutral.obj -t " + c + "B_expr_depth.png --camera " + c +
+                          "camera.json --base-ref " + c + "A_landmarks.txt --base-target " + c + "B_landmarks.txt";
+  const std::vector<std::string> outputs = {"R.obj", "R.correspondence.csv", "R.displacement.csv"};
+  SUBCASE("one fit") { check_same_outputs(one, "R.obj", outputs, {"R.report.json"}); }
+  // Two fits cover both searches' threads, the neutral alignment's ICP, the transfer and its guard.
+  SUBCASE("two fits") {
+    std::vector<std::string> files = outputs;
+    files.insert(files.end(), {"R.fit_neutral.obj", "R.fit_expression.obj"});
+    check_same_outputs(one + " --target-neutral " + c + "B_neutral_depth.png --base-target-neutral " + c +
+                           "B_landmarks_neutral.txt",
+                       "R.obj", files, {"R.report.json"});
+  }
+}
+
+TEST_CASE("cli: a sequence gives the same A.glb and frames at any thread count and on every run (shared video, 12 "
+          "frames)") {
+  const std::string seqs = mimic::test::shared_path("data/sequences");
+  MIMIC_REQUIRE_SHARED(seqs);
+  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = mimic::test::temp_dir();
+  // Frames 12-23, where the mouth starts to move (the first ten are at rest), with detector
+  // base points: the rest search, the per-frame ICP, the fits and the low-pass all take part.
+  std::string frames, bases;
+  for (int k = 12; k < 24; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d", k);
+    frames += s + "depth/noisy/" + name + ".png\n";
+    bases += s + "landmarks/detector/" + name + ".txt\n";
+  }
+  mimic::test::write_file(dir + "/frames.txt", frames);
+  mimic::test::write_file(dir + "/bases.txt", bases);
+  check_same_outputs("sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
+                         "camera.json --frames " + dir + "/frames.txt --base-target " + dir + "/bases.txt --obj",
+                     "", {"A.glb", "frame_0000.obj", "frame_0011.obj"}, {"sequence.json"});
 }
