@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the README's still-image bench tables from the bench JSON files in docs/.
+"""Writes the README's bench tables from the bench JSON files in docs/: the still images'
+(`mimic bench --cases`) and the depth video's (`mimic bench --sequences`).
 
 Each generated block in README.md sits between two HTML comments:
 
@@ -14,7 +15,6 @@ FILE:MODE picks one transfer mode of a file ("fit", "displacement", ...); withou
     python3 scripts/readme_tables.py --check   # exit 1 with a diff if README.md differs
     python3 scripts/readme_tables.py [--check] --readme OTHER.md   # another copy (tests)
 
-The section "## A performance: a depth video" is not this script's: a marker inside it is an error.
 Standard library only (Debian's python3).
 """
 import argparse
@@ -26,7 +26,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
-NOT_OURS = "## A performance: a depth video"
 SEED = "ratio+crossing+laplacian"
 BLOCK = re.compile(r"(<!-- table: (?P<spec>[^>]*?) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
 
@@ -275,17 +274,34 @@ def scaling(args):
                   "fit all (mm)", "transfer moving (mm)"], rows)
 
 
+def sequences(args):
+    """One row per run of each `mimic bench --sequences` file, in the bench's own markdown layout
+    (cli/bench_sequences.cpp writes the same table into NAME.md)."""
+    rows = []
+    for arg in args:
+        data = load(arg)
+        for r in data["rows"]:
+            if "error" in r:
+                sys.exit(f"{arg}: a failed run ({r['sequence']}, {r['bases']}); re-run the bench before tabulating it")
+            rows.append([r["sequence"], r["depth"], r["bases"], f"`{r['variant']}`" if r["variant"] else "defaults",
+                         str(r["frames"]), str(r["expressive_frames"]), f2(r["transfer_moving_mm"]),
+                         f2(r["do_nothing_mm"]), f2(r["identity_gap_mm"]), f2(r["ratio_to_lower_baseline"]),
+                         f"{100 * r['below_both_fraction']:.0f}%",
+                         f"{r['jitter_mm']:.3f} / {r['jitter_truth_mm']:.3f}",
+                         str(r["frames_with_new_self_intersections"]), f"{r['frames_per_second']:.1f}",
+                         f"{r['wall_ms'] / 1000:.1f}", f0(r["peak_mb"])])
+    return table(["sequence", "depth", "bases", "variant", "frames", "expressive", "transfer moving (mm)", "do nothing",
+                  "identity gap", "ratio to lower baseline", "below both baselines", "jitter result / truth (mm)",
+                  "frames with new self-x", "frames/s", "wall (s)", "peak (MB)"], rows)
+
+
 TABLES = {"means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
-          "transfer": transfer, "phases": phases, "scaling": scaling}
+          "transfer": transfer, "phases": phases, "scaling": scaling, "sequences": sequences}
 
 
 def render(text):
-    start = text.find(NOT_OURS)
-    end = text.find("\n## ", start + 1) if start >= 0 else -1
     out, pos = [], 0
     for m in BLOCK.finditer(text):
-        if start >= 0 and start <= m.start() and (end < 0 or m.start() < end):
-            sys.exit(f"README.md: a table marker inside '{NOT_OURS}', which this script leaves alone")
         kind, *args = m.group("spec").split()
         if kind not in TABLES or not args:
             sys.exit(f"README.md: unknown table '{m.group('spec')}' (kinds: {', '.join(TABLES)})")
@@ -296,7 +312,7 @@ def render(text):
 
 
 def main():
-    parser = argparse.ArgumentParser(description="Writes the README's still-image tables from docs/*.json.")
+    parser = argparse.ArgumentParser(description="Writes the README's tables from docs/*.json.")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 with a diff if it differs")
     parser.add_argument("--readme", type=Path, default=README, help="the file to render (default: README.md)")
     opt = parser.parse_args()

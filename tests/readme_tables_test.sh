@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/readme_tables.py as CI relies on it: README.md's tables are what it writes; a drifted
 # figure fails --check with a diff naming it and leaves the file as it was; rewriting mends it;
-# and a table marker inside the section it must leave alone (the depth video's) is refused.
+# and the depth video's tables (docs/bench_sequences*.json) are checked the same way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 scripts/readme_tables.py --check
@@ -18,10 +18,15 @@ grep -q "tables differ from docs/\*.json" "$tmp/err" || { echo "no message on st
 cmp -s "$tmp/README.md" "$tmp/before.md" || { echo "--check changed the file"; exit 1; }
 python3 scripts/readme_tables.py --readme "$tmp/README.md"
 cmp -s "$tmp/README.md" README.md || { echo "rewriting did not give README.md back"; exit 1; }
-# The depth video's section is not the script's.
-sed 's|^### Measured on the shared video$|&\n<!-- table: means docs/bench_seed.json -->\n<!-- /table -->|' README.md > "$tmp/video.md"
-if python3 scripts/readme_tables.py --check --readme "$tmp/video.md" > /dev/null 2> "$tmp/err"; then
-  echo "a marker in the video section was accepted"; exit 1
+# A figure of the depth video's first table (its first row's error) changed by hand.
+sed '0,/^| s01_talk_A-id0_B-id1 | noisy | clean | defaults | 90 | 64 | 1.37 |/s//| s01_talk_A-id0_B-id1 | noisy | clean | defaults | 90 | 64 | 9.99 |/' \
+  README.md > "$tmp/video.md"
+! cmp -s "$tmp/video.md" README.md || { echo "the video table's row was not found"; exit 1; }
+if python3 scripts/readme_tables.py --check --readme "$tmp/video.md" > "$tmp/diff" 2> /dev/null; then
+  echo "--check passed a drifted video table"; exit 1
 fi
-grep -q "A performance: a depth video" "$tmp/err" || { echo "the refusal does not name the section:"; cat "$tmp/err"; exit 1; }
-echo "readme_tables: check, drift, rewrite and the video section behave"
+grep -q '^+| s01_talk_A-id0_B-id1 | noisy | clean | defaults | 90 | 64 | 1.37 |' "$tmp/diff" ||
+  { echo "the diff does not restore the video figure:"; cat "$tmp/diff"; exit 1; }
+python3 scripts/readme_tables.py --readme "$tmp/video.md"
+cmp -s "$tmp/video.md" README.md || { echo "rewriting did not give the video table back"; exit 1; }
+echo "readme_tables: check, drift, rewrite and the video tables behave"
