@@ -292,6 +292,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (so.radius > 0) args.insert(args.end(), {"--radius", std::to_string(so.radius)});
           else args.insert(args.end(), {"--radius-edges", std::to_string(so.radius_edges)});
           if (so.rms_every_iteration) args.push_back("--rms-every-iteration");
+          if (t != "fit") args.push_back("--rms");  // the two-fit rows' fit rms is the run's own (below)
           progress.start(name + " " + kind + " " + p + (t == "fit" ? "" : " => " + t));
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
           if (code != 0) {

@@ -86,8 +86,11 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
   cmd.add_flag("!--no-warm-start", s.warm_start, "do not deform with the base points alone before the first search");
   cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and this many rings around it")
       ->check(kNonNegative)->capture_default_str();
+  cmd.add_flag("--rms", s.rms_last,
+               "measure the RMS distance from the target's points to R at the end (the report's final_rms; "
+               "reporting only, about as costly as an iteration's search)");
   cmd.add_flag("--rms-every-iteration", s.rms_every_iteration,
-               "measure the RMS distance to the target after every iteration, not only the last (reporting only)");
+               "measure the RMS distance to the target after every iteration (reporting only)");
   // Each of these pairs would accept its second option and change nothing.
   cmd.parse_complete_callback([&cmd] {
     if (cmd.count("--radius") > 0 && cmd.count("--radius-edges") > 0)
@@ -213,7 +216,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
     Inputs in = load_inputs(job);
     std::unique_ptr<Inputs> neutral;
     if (job.has_neutral()) {
-      neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view()));
+      neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view(), &in));
       align_to_neutral(in, *neutral, job);
     }
     auto describe = [&](const Inputs& x, const char* what) {

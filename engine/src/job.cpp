@@ -87,11 +87,18 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
     }
 }
 
-Inputs load_inputs(const JobOptions& opt) {
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
   const auto t0 = Clock::now();
   Inputs in;
-  in.F = read_mesh(opt.reference);
-  read_reference_base(opt.base_reference, in.F, in.base);
+  if (reference) {
+    in.F = reference->F;
+    in.base.ref_vertex = reference->base.ref_vertex;
+    in.base.ref_anchor = reference->base.ref_anchor;
+    in.base.names = reference->base.names;
+  } else {
+    in.F = read_mesh(opt.reference);
+    read_reference_base(opt.base_reference, in.F, in.base);
+  }
   read_view(opt, in.T, in.base);
   for (int l = 0; l < in.base.size(); ++l)
     if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
@@ -165,11 +172,19 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
     // would otherwise be the larger rigid part, and hold the head where the camera is.
     const Points P = expr.F.positions();
     const PointIndex head(P);
-    const double reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
+    const double size = (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();  // F's box diagonal
+    const double reach = 0.1 * size;
+    // A rigid motion has 6 degrees of freedom: a few thousand points spread over the face fix
+    // it as well as all of a depth image's (its noise goes as 1/sqrt(n): about 10 µm at 8000
+    // points with 1 mm of depth noise), at a fraction of the nearest-point queries. Rounds stop
+    // once none moves a point by more than 1e-5 of F's size (3 µm on a head).
+    constexpr int kIcpPoints = 8000;
+    const int stride = std::max(1, (expr.T.size() + kIcpPoints - 1) / kIcpPoints);
     std::vector<int> near;
-    for (int j = 0; j < expr.T.size(); ++j)
+    for (int j = 0; j < expr.T.size(); j += stride)
       if (head.nearest(expr.T.points.row(j).transpose(), reach) >= 0) near.push_back(j);
-    const Similarity more = icp_point_to_plane(expr.T.points(near, Eigen::all), neutral.T, opt.neutral_icp);
+    const Similarity more =
+        icp_point_to_plane(expr.T.points(near, Eigen::all), neutral.T, opt.neutral_icp, 0.5, 1e-5 * size);
     expr.T.transform(more.scale, more.rotation, more.translation);
     delta = compose(delta, more);
     rep.transform = compose(rep.transform, more);
@@ -387,7 +402,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   ms["transfer"] = job.ms_transfer;
   ms["total"] = job.ms_total + in.ms_load + in.ms_align + (neutral ? neutral->ms_load + neutral->ms_align : 0.0);
   j["totals"] = {{"iterations", result.iterations.size()},
-                 {"final_rms", result.iterations.empty() ? 0.0 : result.iterations.back().rms},
+                 {"final_rms", result.iterations.empty() ? std::numeric_limits<double>::quiet_NaN() : result.iterations.back().rms},  // null unless --rms
                  {"mean_displacement", mean_disp},
                  {"max_displacement", max_disp},
                  {"ms", ms}};

@@ -15,6 +15,7 @@
 // refactors the values.
 #include <Eigen/SparseCore>
 #include <cmath>
+#include <future>
 #include <stdexcept>
 
 #include "mimic/registry.hpp"
@@ -84,8 +85,11 @@ class Laplacian final : public Deformation {
     // The identity puts every diagonal entry into the pattern, so changing constraint sets
     // change values only and the symbolic analysis stays valid.
     const SpMat LtL = SpMat(L.transpose() * L) + 0.0 * I;
+    // The two systems share a pattern; their analyses (orderings) run side by side.
+    std::future<void> warm;
+    if (hold_) warm = std::async(std::launch::async, [&] { warm_.analyse(LtL); });
     system_.analyse(LtL);
-    if (hold_) warm_.analyse(LtL);
+    if (warm.valid()) warm.get();
     warm_result_.resize(0, 3);
   }
 
@@ -97,7 +101,14 @@ class Laplacian final : public Deformation {
       // The base points' warm start: only `stay` on the other vertices, toward where they are
       // (hold) or toward F (rest, so that a video's frame does not remember the last one).
       const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w_, base, wb_, stay_);
+      // The iterations' system: every vertex has one pair or is held, so its diagonal is known
+      // now (made the same way, to the bit, so that the first iteration finds it factored). It
+      // is factored beside this one, on another core, not after it.
+      const Eigen::VectorXd held_diag = soft_terms(P, held(P, {}), w_, base, wb_, stay_).diag;
+      std::future<void> iterations =
+          std::async(std::launch::async, [&] { system_.factorize(held_diag, "laplacian"); });
       warm_.factorize(soft.diag, "laplacian");
+      iterations.get();
       Points out = warm_.solve(Ltdelta_ + soft.rhs);
       if (to_rest_) warm_result_ = out;
       return out;

@@ -7,6 +7,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -17,16 +18,26 @@ namespace mimic {
 // CHOLMOD's supernodal factorisation opens an OpenMP parallel region for every supernode (about
 // 5000 on a face mesh of 10k vertices), with or without threads to run it on; each costs a
 // futex call, and waking a team on 2 busy cores costs more. That was a third of a
-// factorisation's time. While this lives, the calling thread's parallel regions run inline.
+// factorisation's time. While one of these lives, parallel regions run inline. The setting is
+// the process's (libgomp keeps one), so the guards count: two threads factoring at once (see
+// `laplacian`) restore it only when the last one ends.
 class SerialOpenMP {
  public:
-  SerialOpenMP() : levels_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
-  ~SerialOpenMP() { omp_set_max_active_levels(levels_); }
+  SerialOpenMP() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (count()++ == 0) saved() = omp_get_max_active_levels(), omp_set_max_active_levels(0);
+  }
+  ~SerialOpenMP() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (--count() == 0) omp_set_max_active_levels(saved());
+  }
   SerialOpenMP(const SerialOpenMP&) = delete;
   SerialOpenMP& operator=(const SerialOpenMP&) = delete;
 
  private:
-  int levels_;
+  static std::mutex& mutex() { static std::mutex m; return m; }
+  static int& count() { static int n = 0; return n; }
+  static int& saved() { static int levels = 1; return levels; }
 };
 
 class ShiftedCholesky {

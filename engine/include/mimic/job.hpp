@@ -74,7 +74,9 @@ struct Inputs {
   double ms_load = 0.0, ms_align = 0.0;
 };
 
-Inputs load_inputs(const JobOptions& opt);
+// With `reference`, inputs loaded from the same opt.reference and opt.base_reference: F and its
+// base points are taken from there instead of read again (a neutral view and an expression).
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference = nullptr);
 // The target side of load_inputs: T from opt.target (in its own frame) and the target base
 // points from opt.base_target into `base`, whose reference side is already read. Pixel base
 // points are looked up in the depth image. Does not validate the pairing.

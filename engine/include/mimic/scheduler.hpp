@@ -37,13 +37,13 @@ struct SchedulerOptions {
   // offset: a lone pulled vertex raises a spike (and flips its fan), a patch moves smoothly.
   // 3 rings is about 1 cm on a face mesh of 10k vertices.
   int base_rings = 3;
-  // The RMS distance from the target points to R after every iteration, not only the last.
-  // It is reporting only (nothing reads it to decide), and it costs about as much as an
-  // iteration's search, so by default only the last iteration is measured (the report's
-  // final_rms). An observer that shows it asks for it with Observer::wants_rms.
+  // The RMS distance from the target points to R after every iteration. It is reporting only
+  // (nothing reads it to decide), and it costs about as much as an iteration's search (a box
+  // tree on R and a closest point for every target point), so it is measured only when asked:
+  // at every iteration with this, at the last with rms_last (the report's final_rms). An
+  // observer that shows it asks for it with Observer::wants_rms.
   bool rms_every_iteration = false;
-  // Measure the last iteration's RMS (final_rms). Off where nothing reports it: a video's frames.
-  bool rms_last = true;
+  bool rms_last = false;
 };
 
 // Why a target point has no kept pair, per filter index; see TransferResult::status.
