@@ -22,6 +22,7 @@ import difflib
 import json
 import re
 import sys
+import textwrap
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -246,6 +247,36 @@ def transfer(args):
     return table(header, rows)
 
 
+WORDS = {2: "two", 3: "three", 4: "four", 6: "six", 8: "eight", 10: "ten", 12: "twelve"}
+
+
+def transfer_summary(args):
+    """The prose under the two-fits table, from the same file: self-intersections, how many runs
+    of each transfer mode beat both baselines of their case, and the means against half the
+    lower baseline (the issue's bar)."""
+    b = Bench(args[0])
+    modes = [m for m in dict.fromkeys(r["mode"] for r in b.runs) if m != "fit"]
+    nothing = {r["case"]: moving(r) for r in b.nothing}
+    low = {c: min(nothing[c], b.baselines[c]["identity_gap_active"]["mean"]) for c in nothing}
+    runs = {m: [r for r in b.runs if r["mode"] == m] for m in modes}
+    selfx = sum(r["transfer"]["self_intersections_introduced"] for m in modes for r in runs[m])
+
+    def beat(m):
+        n, total = sum(moving(r) < low[r["case"]] for r in runs[m]), len(runs[m])
+        return f"on **all {WORDS.get(total, total)}** runs" if n == total else f"on {n} of {total} runs"
+
+    lower = mean(low.values())
+    first = {k: mean(moving(r) for r in runs[modes[0]] if r["target"] == k) for k in ("clean", "noisy")}
+    text = ("Bold marks a result below both baselines. " +
+            ("No run introduced a self-intersection. " if selfx == 0 else f"{selfx} self-intersections were introduced. ") +
+            f"Two fits with `{modes[0]}` beat both baselines {beat(modes[0])}, clean and noisy" +
+            "".join(f", and `{m}` " + ("does so too" if beat(m) == beat(modes[0]) else beat(m)) for m in modes[1:]) +
+            f". The lower baseline of each case averages {f2(lower)} mm over the {WORDS.get(len(low), len(low))}, "
+            f"and half of it is {f2(lower / 2)}: the means, {f2(first['clean'])} (clean) and {f2(first['noisy'])} mm "
+            f"(noisy), are {100 * first['clean'] / lower:.0f}% and {100 * first['noisy'] / lower:.0f}% of it.")
+    return textwrap.fill(text, width=96) + "\n"
+
+
 def phases(args):
     """Mean ms per phase of each file's runs (FILE:MODE), from the reports' totals, and the whole
     process's wall time and peak memory."""
@@ -296,7 +327,7 @@ def sequences(args):
 
 
 TABLES = {"means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
-          "transfer": transfer, "phases": phases, "scaling": scaling, "sequences": sequences}
+          "transfer": transfer, "transfer-summary": transfer_summary, "phases": phases, "scaling": scaling, "sequences": sequences}
 
 
 def render(text):
