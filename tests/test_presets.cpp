@@ -1,0 +1,104 @@
+// Named presets as a user meets them: `mimic list` says what each expands to, `--pipeline NAME`
+// runs exactly that, and an option given beside a preset wins over the preset's.
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "helpers.hpp"
+#include "mimic/presets.hpp"
+
+using mimic::test::contains;
+using mimic::test::read_file;
+using mimic::test::run_mimic;
+
+namespace {
+
+// `mimic list presets` parsed: name -> the options it expands to, as printed after '='.
+std::map<std::string, std::string> listed_presets() {
+  const auto r = run_mimic("list presets");
+  REQUIRE(r.code == 0);
+  std::map<std::string, std::string> out;
+  std::istringstream in(r.out);
+  std::string line, name;
+  while (std::getline(in, line)) {
+    if (line.rfind("      = ", 0) == 0) {
+      REQUIRE_FALSE(name.empty());
+      out[name] = line.substr(8);
+    } else if (line.rfind("  ", 0) == 0 && line[2] != ' ') {
+      name = line.substr(2, line.find(' ', 2) - 2);
+    }
+  }
+  return out;
+}
+
+// A transfer of the grid case with D from the schedule (a preset may set it), not GridCase's --radius.
+std::string transfer(const mimic::test::GridCase& c, const std::string& extra) {
+  return "-q transfer -r " + c.ref + " -t " + c.cloud + " --base-ref " + c.bref + " --base-target " + c.btgt + " -o " +
+         c.out + " " + extra;
+}
+
+// Its report's pipeline and schedule.
+nlohmann::json report_of(const mimic::test::GridCase& c, const std::string& extra) {
+  const auto r = run_mimic(transfer(c, extra));
+  CAPTURE(extra);
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  nlohmann::json j = nlohmann::json::parse(read_file(c.dir + "/out/R.report.json"));
+  return {{"pipeline", j["pipeline"]}, {"schedule", j["schedule"]}};
+}
+
+}  // namespace
+
+TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
+  const auto listed = listed_presets();
+  // Every preset of the table is listed, the seed and the defaults among them.
+  CHECK(listed.size() == mimic::presets().size());
+  for (const char* name : {"seed", "default", "two-fits", "video"}) CHECK(listed.count(name) == 1);
+  CHECK(contains(listed.at("seed"), "--pipeline ratio+crossing+laplacian --iterations 6 --radius-edges 1.5 --relax 2"));
+  const mimic::test::GridCase c;
+  for (const auto& [name, expansion] : listed) {
+    CAPTURE(name);
+    const nlohmann::json by_name = report_of(c, "--pipeline " + name);
+    const std::string R = read_file(c.dir + "/out/R.ply");
+    CHECK(by_name == report_of(c, expansion));
+    CHECK(R == read_file(c.dir + "/out/R.ply"));
+  }
+  // Without a pipeline a transfer runs the preset `default`: what it ran before presets existed.
+  const nlohmann::json plain = report_of(c, "");
+  CHECK(plain == report_of(c, std::string("--pipeline ") + mimic::kDefaultPreset));
+  CHECK(plain["pipeline"] == "ratio+crossing+laplacian");
+}
+
+TEST_CASE("presets: an option given beside a preset wins over the preset's, and an unknown name lists them") {
+  const mimic::test::GridCase c;
+  const nlohmann::json two = report_of(c, "--pipeline two-fits");
+  CHECK(two["schedule"]["pull"] == "plane");
+  CHECK(report_of(c, "--pipeline two-fits --pull point")["schedule"]["pull"] == "point");
+  CHECK(report_of(c, "--pull point --pipeline two-fits")["schedule"]["pull"] == "point");  // in any order
+  const nlohmann::json seed = report_of(c, "--pipeline seed -k 3 --deform arap");
+  CHECK(seed["schedule"]["iterations"] == 3);
+  CHECK(seed["pipeline"] == "ratio+crossing+arap");  // a part given on its own replaces the preset's
+  CHECK(report_of(c, "--pipeline seed --filter none")["pipeline"] == "ratio+laplacian");
+  std::remove(c.out.c_str());
+  mimic::test::expect_error(transfer(c, "--pipeline sead"), "pipeline 'sead' is no preset (seed, default, two-fits, video)",
+                            c.out);
+}
+
+TEST_CASE("presets: bench runs a preset with its schedule and says so in each row") {
+  const std::string faces = mimic::test::shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string out = mimic::test::temp_dir() + "/bench";
+  const auto r = run_mimic("-q bench --cases " + faces + "/c01_jaw_open_A-id0_B-id1 --targets clean -p two-fits -k 2 -o " + out);
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(read_file(out + ".json"));
+  const nlohmann::json& row = j["rows"][1];
+  CHECK(row["pipeline"] == "two-fits");
+  CHECK(row["pipeline_spec"] == mimic::find_preset("two-fits")->pipeline);
+  CHECK(row["settings"]["pull"] == "plane");   // the preset's
+  CHECK(row["settings"]["iterations"] == 2);   // the bench's own option wins
+  CHECK(j["settings"]["pull"] == "auto");      // what the bench itself was given
+}
