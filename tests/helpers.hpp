@@ -174,6 +174,24 @@ inline std::string shared_path(const std::string& rel) { return std::string(MIMI
 // The shared face cases; a test reading them starts with MIMIC_REQUIRE_SHARED(faces).
 inline std::string shared_faces() { return shared_path("data/faces"); }
 
+// `mimic sequence` options for `count` frames of the shared video from frame `first` on (noisy
+// depth, `bases` base points: clean, noisy or detector), read from list files written into `dir`;
+// add -o. Check MIMIC_REQUIRE_SHARED(shared_path("data/sequences")) first.
+inline std::string shared_sequence_args(const std::string& dir, int first, int count, const std::string& bases) {
+  const std::string s = shared_path("data/sequences/s01_talk_A-id0_B-id1/");
+  std::string frames, base;
+  for (int k = first; k < first + count; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d", k);
+    frames += s + "depth/noisy/" + name + ".png\n";
+    base += s + "landmarks/" + bases + "/" + name + ".txt\n";
+  }
+  write_file(dir + "/frames.txt", frames);
+  write_file(dir + "/bases.txt", base);
+  return "sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s + "camera.json --frames " +
+         dir + "/frames.txt --base-target " + dir + "/bases.txt";
+}
+
 }  // namespace mimic::test
 
 // MIMIC_REQUIRE_SHARED(path): a test that needs shared data (../shared is not part of the

@@ -51,11 +51,7 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(last["ms"].contains("deform"));
   // --pull auto pulls a cloud's pairs to its points; the report says which pull ran.
   CHECK(report["schedule"]["pull"] == "point");
-  // The RMS is reporting only: measured when asked for, at the end (--rms) or at every iteration.
-  CHECK(report["iterations"][1]["rms"].is_null());
-  CHECK(report["totals"]["final_rms"].is_null());
-  REQUIRE(run_mimic(c.args("--filter none --rms")).code == 0);
-  report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
+  // The RMS is measured at the last iteration only, unless asked for at every one.
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].get<double>() > 0);
   REQUIRE(run_mimic(c.args("--filter none --rms-every-iteration")).code == 0);
@@ -324,19 +320,8 @@ TEST_CASE("cli: a sequence gives the same A.glb and frames at any thread count a
           "frames)") {
   const std::string seqs = mimic::test::shared_path("data/sequences");
   MIMIC_REQUIRE_SHARED(seqs);
-  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = mimic::test::temp_dir();
   // Frames 12-23, where the mouth starts to move (the first ten are at rest), with detector
   // base points: the rest search, the per-frame ICP, the fits and the low-pass all take part.
-  std::string frames, bases;
-  for (int k = 12; k < 24; ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d", k);
-    frames += s + "depth/noisy/" + name + ".png\n";
-    bases += s + "landmarks/detector/" + name + ".txt\n";
-  }
-  mimic::test::write_file(dir + "/frames.txt", frames);
-  mimic::test::write_file(dir + "/bases.txt", bases);
-  check_same_outputs("sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
-                         "camera.json --frames " + dir + "/frames.txt --base-target " + dir + "/bases.txt --obj",
+  check_same_outputs(mimic::test::shared_sequence_args(mimic::test::temp_dir(), 12, 12, "detector") + " --obj",
                      "", {"A.glb", "frame_0000.obj", "frame_0011.obj"}, {"sequence.json"});
 }

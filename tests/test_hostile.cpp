@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -252,27 +253,23 @@ TEST_CASE("bad input: base points that are missing, empty, garbage, coincide, li
   const Case c;
   const std::string b = c.dir + "/b.txt";
   expect_error(c.args("--base-target " + c.dir + "/absent.txt"), c.dir + "/absent.txt: cannot open file", c.out);
-  write_file(b, "# only a comment\n");
-  expect_error(c.args("--base-target " + b), b + ": no base points in the file", c.out);
-  write_file(b, "hello world\n");
-  expect_error(c.args("--base-target " + b), b + ": base point 0: expected 'i name vertex visible x y z' or 'x y z'",
-               c.out);
-  write_file(b, "1 2 3\n1 2 zz\n1 2 4\n5 6 7\n");
-  expect_error(c.args("--base-target " + b), b + ": base point 1: 'zz' is not a number", c.out);
-  write_file(b, "11\n11\n81\n88\n");
-  expect_error(c.args("--base-ref " + b), b + ": base points 0 and 1 are at the same place on the reference (vertex 11)",
-               c.out);
-  write_file(b, "1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n");
-  expect_error(c.args("--base-target " + b), b + ": the usable base points all coincide", c.out);
-  write_file(b, "1 1 0\n2 2 0\n3 3 0\n4 4 0\n");
-  expect_error(c.args("--base-target " + b), b + ": the usable base points are collinear", c.out);
-  write_file(b, "1 1 0\n2 2 1\n3 3 2\n4 4 3\n");  // on the reference as points, not vertex ids
-  expect_error(c.args("--base-ref " + b), b + ": the usable base points are collinear", c.out);
-  write_file(b, "11\n18\n81\n100\n");
-  expect_error(c.args("--base-ref " + b), b + ": base point 3: vertex id 100 is not a vertex of the reference (it has 100)",
-               c.out);
-  write_file(b, "11\n18\n81\n-1\n");
-  expect_error(c.args("--base-ref " + b), b + ": base point 3: vertex id -1 is not a vertex of the reference", c.out);
+  // The file's text, the option that reads it, and the message after the file's name.
+  const std::vector<std::array<std::string, 3>> rows = {
+      {"# only a comment\n", "--base-target", "no base points in the file"},
+      {"hello world\n", "--base-target", "base point 0: expected 'i name vertex visible x y z' or 'x y z'"},
+      {"1 2 3\n1 2 zz\n1 2 4\n5 6 7\n", "--base-target", "base point 1: 'zz' is not a number"},
+      {"11\n11\n81\n88\n", "--base-ref", "base points 0 and 1 are at the same place on the reference (vertex 11)"},
+      {"1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n", "--base-target", "the usable base points all coincide"},
+      {"1 1 0\n2 2 0\n3 3 0\n4 4 0\n", "--base-target", "the usable base points are collinear"},
+      // On the reference as points, not vertex ids.
+      {"1 1 0\n2 2 1\n3 3 2\n4 4 3\n", "--base-ref", "the usable base points are collinear"},
+      {"11\n18\n81\n100\n", "--base-ref", "base point 3: vertex id 100 is not a vertex of the reference (it has 100)"},
+      {"11\n18\n81\n-1\n", "--base-ref", "base point 3: vertex id -1 is not a vertex of the reference"},
+  };
+  for (const auto& [text, option, message] : rows) {
+    write_file(b, text);
+    expect_error(c.args(option + " " + b), b + ": " + message, c.out);
+  }
   // Two target base points at one place are accepted: quantised depth does that (base_points.cpp).
   write_file(b, "1.1 1 0.945\n1.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
   CHECK(mimic::test::run_mimic(c.args("--base-target " + b)).code == 0);
@@ -422,18 +419,8 @@ TEST_CASE("hostile: a sequence killed with SIGKILL mid-run or while writing leav
           "sequence.json") {
   const std::string seqs = mimic::test::shared_path("data/sequences");
   MIMIC_REQUIRE_SHARED(seqs);
-  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = mimic::test::temp_dir(), out = dir + "/out";
-  std::string frames, bases;
-  for (int k = 0; k < 16; ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d", k);
-    frames += s + "depth/noisy/" + name + ".png\n";
-    bases += s + "landmarks/noisy/" + name + ".txt\n";
-  }
-  write_file(dir + "/frames.txt", frames);
-  write_file(dir + "/bases.txt", bases);
-  const std::string args = "-q sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
-                           "camera.json --frames " + dir + "/frames.txt --base-target " + dir + "/bases.txt -o " + out;
+  const std::string dir = mimic::test::temp_dir(), out = dir + "/out";
+  const std::string args = "-q " + mimic::test::shared_sequence_args(dir, 0, 16, "noisy") + " -o " + out;
   // Mid-run: the frames' temporary file (.frames-A.glb) exists from the first frame on.
   REQUIRE(kill_while_writing(args, out, ".frames-"));
   CHECK_FALSE(mimic::test::exists(out + "/A.glb"));
