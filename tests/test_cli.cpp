@@ -51,7 +51,11 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CHECK(last["ms"].contains("deform"));
   // --pull auto pulls a cloud's pairs to its points; the report says which pull ran.
   CHECK(report["schedule"]["pull"] == "point");
-  // The RMS is measured at the last iteration only, unless asked for at every one.
+  // The RMS is reporting only: measured when asked for, at the end (--rms) or at every iteration.
+  CHECK(report["iterations"][1]["rms"].is_null());
+  CHECK(report["totals"]["final_rms"].is_null());
+  REQUIRE(run_mimic(c.args("--filter none --rms")).code == 0);
+  report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].get<double>() > 0);
   REQUIRE(run_mimic(c.args("--filter none --rms-every-iteration")).code == 0);
