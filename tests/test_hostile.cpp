@@ -124,7 +124,8 @@ TEST_CASE("hostile: an OBJ or XYZ larger than 4 GiB is refused before it is read
   }
 }
 
-TEST_CASE("hostile: a PLY element line without a count, and a negative count, are refused") {
+TEST_CASE("hostile: a PLY element line without a count or with a negative one, and a property line without a name or "
+          "of an unknown type, are refused") {
   const Case c;
   const std::string ply = c.dir + "/bad.ply";
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex many\nproperty float x\nend_header\n");
@@ -132,6 +133,15 @@ TEST_CASE("hostile: a PLY element line without a count, and a negative count, ar
                c.out);
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex -3\nproperty float x\nend_header\n");
   expect_error(c.args("-t " + ply), ply + ": the header claims a negative number of 'vertex' elements", c.out);
+  // OpenMesh's reader loops forever on a property without a name (tests/regress/mesh/ply_property_without_name).
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 1\nproperty list uchar int\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expect_error(c.args("-r " + ply),
+               ply + ": PLY header line 'property list uchar int' is not 'property <type> <name>' or 'property list "
+                     "<count type> <type> <name>'",
+               c.out);
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n0\n");
+  expect_error(c.args("-t " + ply), ply + ": unknown PLY property type 'quad'", c.out);
 }
 
 TEST_CASE("hostile: an OBJ vertex or face line that is not numbers is refused, naming the line") {

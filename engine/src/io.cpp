@@ -219,6 +219,14 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
       ls >> p.type;
       if (p.type == "list") ls >> p.count_type >> p.type;
       ls >> p.name;
+      // OpenMesh's PLY reader loops forever on a property line it cannot parse (fuzz_mesh found
+      // one without a name: tests/regress/mesh/ply_property_without_name), so each is checked
+      // here, before it gets the file: a known type (and count type) and a name.
+      if (p.name.empty())
+        input_error(path, "PLY header line '" + line +
+                              "' is not 'property <type> <name>' or 'property list <count type> <type> <name>'");
+      ply_size(path, p.type);
+      if (!p.count_type.empty()) ply_size(path, p.count_type);
       h.elements.back().props.push_back(p);
     } else if (word == "end_header") break;
   }
