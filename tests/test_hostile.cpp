@@ -124,8 +124,8 @@ TEST_CASE("hostile: an OBJ or XYZ larger than 4 GiB is refused before it is read
   }
 }
 
-TEST_CASE("hostile: a PLY element line without a count or with a negative one, and a property line without a name or "
-          "of an unknown type, are refused") {
+TEST_CASE("hostile: a PLY header line that is not PLY (an element without a count or with a negative one, a property "
+          "without a name or of an unknown type, a format or keyword PLY does not have) is refused") {
   const Case c;
   const std::string ply = c.dir + "/bad.ply";
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex many\nproperty float x\nend_header\n");
@@ -142,6 +142,14 @@ TEST_CASE("hostile: a PLY element line without a count or with a negative one, a
                c.out);
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n0\n");
   expect_error(c.args("-t " + ply), ply + ": unknown PLY property type 'quad'", c.out);
+  // And on lines that are no PLY keyword (tests/regress/mesh/ply_unknown_header_line).
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 1\nproperty\"list uchar int vertex_indices\nend_header\n0\n");
+  expect_error(c.args("-r " + ply),
+               ply + ": PLY header line 'property\"list uchar int vertex_indices' is none of format, element, property, "
+                     "comment, obj_info, end_header",
+               c.out);
+  write_file(ply, "ply\nformat binary_little_endian 1e\nelement vertex 1\nproperty float x\nend_header\n0\n");
+  expect_error(c.args("-r " + ply), ply + ": PLY header line 'format binary_little_endian 1e' is not 'format", c.out);
 }
 
 TEST_CASE("hostile: an OBJ vertex or face line that is not numbers is refused, naming the line") {

@@ -208,8 +208,13 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "format") ls >> h.format;
-    else if (word == "element") {
+    if (word == "format") {
+      std::string version;
+      ls >> h.format >> version;
+      if ((h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian") ||
+          version != "1.0")
+        input_error(path, "PLY header line '" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+    } else if (word == "element") {
       PlyElement e;
       if (!(ls >> e.name >> e.count)) input_error(path, "PLY header line '" + line + "' is not 'element <name> <count>'");
       h.elements.push_back(e);
@@ -228,8 +233,15 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
       ply_size(path, p.type);
       if (!p.count_type.empty()) ply_size(path, p.count_type);
       h.elements.back().props.push_back(p);
-    } else if (word == "end_header") break;
+    } else if (word == "end_header") {
+      break;
+    } else if (!word.empty() && word != "comment" && word != "obj_info") {
+      // OpenMesh's PLY reader loops forever on some lines it does not know (fuzz_mesh:
+      // tests/regress/mesh/ply_unknown_header_line), so every line is one of the PLY's own.
+      input_error(path, "PLY header line '" + line + "' is none of format, element, property, comment, obj_info, end_header");
+    }
   }
+  if (h.format.empty()) input_error(path, "PLY header has no format line");
   if (!in) input_error(path, "PLY header has no end_header");
   long long left = file_bytes(path) - static_cast<long long>(in.tellg()) + 1;  // + 1: no final newline
   for (const auto& e : h.elements) {
