@@ -90,6 +90,13 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--smooth-cutoff", st->seq.cutoff,
                   "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
       ->check(kPositive)->capture_default_str();
+  cmd->add_option("--flow-spacing", st->seq.flow_spacing,
+                  "follow the skin's motion along itself from the depth: nodes this many mean edges apart (0: off)")
+      ->check(kNonNegative)->capture_default_str();
+  cmd->add_option("--flow-prior", st->seq.flow_prior, "each flow node's pull toward the fit's motion")
+      ->check(kPositive)->capture_default_str();
+  cmd->add_option("--flow-rounds", st->seq.flow_rounds, "point-to-plane rounds of the flow a frame")
+      ->check(kPositive)->capture_default_str();
   cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
       ->capture_default_str();
   add_schedule_options(*cmd, job.schedule);

@@ -580,3 +580,64 @@ TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with
   }
 }
 
+
+TEST_CASE("sequence: DepthFlow finds a slide along the skin where the surface is curved, and adds none where it is flat") {
+  // A surface sampled every 1 mm (a neutral view), and the same surface slid along itself by
+  // 2 mm in x and 1 mm in y (a frame). The fit (R1) has not moved at all: point-to-plane sees
+  // no motion across a slide. R0's vertices are every 3 mm, on the neutral view.
+  auto surface = [](bool bumpy, const Vec3& shift) {
+    Target T;
+    const int n = 121;
+    T.points.resize(n * n, 3), T.normals.resize(n * n, 3);
+    for (int iy = 0; iy < n; ++iy)
+      for (int ix = 0; ix < n; ++ix) {
+        const double x = 0.001 * (ix - 60), y = 0.001 * (iy - 60);
+        // Bumps 8 mm across, 3 mm high, 2 cm apart: the curvature of a brow ridge or a chin.
+        const double s = 0.008, h = bumpy ? 0.003 : 0.0;
+        double z = 0, zx = 0, zy = 0;
+        for (int by = -2; by <= 2; ++by)
+          for (int bx = -2; bx <= 2; ++bx) {
+            const double dx = x - 0.02 * bx, dy = y - 0.02 * by, g = h * std::exp(-(dx * dx + dy * dy) / (2 * s * s));
+            z += g, zx += -dx / (s * s) * g, zy += -dy / (s * s) * g;
+          }
+        const int j = iy * n + ix;
+        T.points.row(j) = (Vec3(x, y, z) + shift).transpose();
+        T.normals.row(j) = Vec3(-zx, -zy, 1).normalized().transpose();
+      }
+    T.build_index();
+    return T;
+  };
+  const Vec3 slide(0.002, 0.001, 0);
+  for (bool bumpy : {true, false}) {
+    CAPTURE(bumpy);
+    const Target neutral = surface(bumpy, Vec3::Zero()), frame = surface(bumpy, slide);
+    std::vector<int> ids;
+    for (int j = 0; j < neutral.size(); ++j)
+      if (j % 3 == 0 && (j / 121) % 3 == 0) ids.push_back(j);
+    Points R0(ids.size(), 3), normals(ids.size(), 3);
+    for (size_t k = 0; k < ids.size(); ++k) R0.row(k) = neutral.points.row(ids[k]), normals.row(k) = neutral.normals.row(ids[k]);
+    DepthFlowOptions o;
+    o.spacing = 0.012;
+    o.rounds = 10;
+    o.prior = 0.001;  // weak, so that what is measured is what the depth shows, not the prior's pull
+    const DepthFlow flow(R0, neutral, 0.005, o);
+    REQUIRE(flow.nodes() > 20);
+    const Points c = flow.correction(R0, normals, frame);
+    // The mean over the vertices 2 cm or more from the border, and the slide's part along the
+    // skin there.
+    double err = 0, moved = 0, along = 0;
+    int n = 0;
+    for (int v = 0; v < R0.rows(); ++v) {
+      if (R0.row(v).head<2>().cwiseAbs().maxCoeff() > 0.04) continue;
+      const Vec3 nv = normals.row(v).transpose(), want = slide - slide.dot(nv) * nv;
+      err += (c.row(v).transpose() - want).norm(), moved += c.row(v).norm(), along += want.norm(), ++n;
+      CHECK(std::abs(c.row(v).dot(normals.row(v))) < 1e-9);  // along the skin only
+    }
+    err /= n, moved /= n, along /= n;
+    MESSAGE(std::string(bumpy ? "bumpy" : "flat") << ": correction " << 1000 * moved << " mm, off the slide by " << 1000 * err
+                                       << " mm of " << 1000 * along);
+    // Measured: bumpy, 1.74 mm of correction, 0.50 mm off a 2.23 mm slide; flat, none at all.
+    if (bumpy) CHECK(err < 0.35 * along);
+    else CHECK(moved < 1e-6);
+  }
+}

@@ -196,6 +196,8 @@ struct SequenceTracker::State {
   BasePoints ref_side;            // F's base points, with no target side
   Points P0;                      // F's positions
   std::vector<double> heights;    // per vertex of R0, its height above the neutral view
+  DepthFlow flow;                 // the skin's motion along itself, B's neutral view to a frame
+  Points R0_normals;              // R0's vertex normals: the flow corrects only across them
   double ms_neutral = 0;
 };
 
@@ -204,6 +206,7 @@ const Mesh& SequenceTracker::reference() const { return s_->neutral.F; }
 const Inputs& SequenceTracker::neutral() const { return s_->neutral; }
 const Points& SequenceTracker::neutral_fit() const { return s_->R0; }
 double SequenceTracker::ms_neutral() const { return s_->ms_neutral; }
+int SequenceTracker::flow_nodes() const { return s_->flow.nodes(); }
 
 SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions options)
     : opt_(std::move(options)), s_(std::make_unique<State>()) {
@@ -246,6 +249,15 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.surface.on_border = s.neutral.T.on_border;
   s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
   s.transfer->precompute(F);
+  if (opt_.flow_spacing > 0) {
+    DepthFlowOptions fo;
+    fo.spacing = opt_.flow_spacing * F.mean_edge_length();
+    fo.prior = opt_.flow_prior;
+    fo.rounds = opt_.flow_rounds;
+    s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F), fo);
+    s.R0_normals.resize(F.n_vertices(), 3);
+    for (int v = 0; v < F.n_vertices(); ++v) s.R0_normals.row(v) = s.rest.normal(v).transpose();
+  }
   const Points& P = s.P0 = F.positions();
   s.allowed = self_intersecting_pairs(F.faces(), P);
   s.head = PointIndex(P);
@@ -429,9 +441,10 @@ Points SequenceTracker::fit_frame(int i, FrameReport& r) {
   if (!fit.iterations.empty()) r.pairs_found = fit.iterations.back().pairs_found, r.pairs_kept = fit.iterations.back().pairs_kept;
   r.ms_fit = ms_since(t0);
 
-  // ---- R0 -> R1 onto F ----
+  // ---- R0 -> R1 onto F, R1 slid along the skin as the depth shows B's neutral surface moved ----
   t0 = Clock::now();
-  Points out = s.transfer->apply(F, s.R0, s.R1);
+  Points out = s.flow.empty() ? s.transfer->apply(F, s.R0, s.R1)
+                              : s.transfer->apply(F, s.R0, s.R1 + s.flow.correction(s.R1, s.R0_normals, T));
   if (!out.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
   r.ms_transfer = ms_since(t0);
   return out - s.P0;
@@ -448,7 +461,9 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["pipeline"] = job.pipeline.str();
   j["transfer"] = job.transfer.str();
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
-                    {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}}};
+                    {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}},
+                    {"flow", {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
+                              {"nodes", tracker.flow_nodes()}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},
                       {"rest_frames", tracker.rest_frames()},

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mimic/depth_flow.hpp"
 #include "mimic/job.hpp"
 
 namespace mimic {
@@ -35,11 +36,12 @@ std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
-// The default transfer of a video: `displacement` low-passed over 10 mean edges rather than a
-// still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
-// measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
-// less jitter with both (README, "A performance").
-inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
+// The default transfer of a video: `displacement` low-passed over 8 mean edges rather than a
+// still's 6, since depth and base-point noise are fresh in every frame. The low-pass also blurs
+// the expression itself (the truth of the shared video through it: 0.45 mm off at 6 edges,
+// 0.81 at 10), so it is no wider than the noise needs: with the depth flow on, 8 measured as
+// well as 10 with detector base points and better with noisy ones (README, "A performance").
+inline constexpr const char* kSequenceTransfer = "displacement:smooth=8";
 
 struct SequenceOptions {
   // F, its base points, the camera, depth options, the pipeline and schedule of the neutral
@@ -67,6 +69,13 @@ struct SequenceOptions {
   // points are averaged with the neutral's (SequenceTracker::rest_frames). 0: the neutral
   // frame's alone. Not used with a separate neutral image.
   double rest_seconds = 1.0;
+  // The skin's motion along itself from the depth (DepthFlow): nodes this many of F's mean
+  // edges apart (0: off), their prior toward the fit's motion, point-to-plane rounds a frame.
+  // Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm across, the size of the
+  // chin or a brow; a weak prior lets the depth decide wherever the patch is curved at all.
+  double flow_spacing = 4;
+  double flow_prior = 0.005;
+  int flow_rounds = 6;
 };
 
 struct FrameReport {
@@ -89,6 +98,7 @@ class SequenceTracker {
   const Inputs& neutral() const;  // the neutral view, in F's frame
   const Points& neutral_fit() const;  // R0
   double ms_neutral() const;      // loading and fitting the neutral view
+  int flow_nodes() const;         // DepthFlow's nodes; 0 with it off
   int frames() const { return static_cast<int>(opt_.frames.size()); }
 
   // A with frame `i`'s expression (#V by 3, F's frame). Frames must come in order, each once;
