@@ -82,6 +82,10 @@ TEST_CASE("hostile: OFF and OM headers claiming absurd counts are refused before
   // that a comment there made it reserve 2e9 vertices (tests/regress/mesh/off_comment_before_counts).
   write_file(off, "OFF\n# a tetrahedron\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   expect_error(c.args("-r " + off), off + ": the OFF header has no vertex and face counts after 'OFF' (a comment there is not supported)", c.out);
+  // OpenMesh takes a first word that starts like OFF and allocates gigabytes for what follows
+  // (tests/regress/mesh/off_magic_glued).
+  write_file(off, "OFFouter)0R 0 1\n");
+  expect_error(c.args("-r " + off), off + ": not an OFF file: its first word is 'OFFouter)0R', not OFF", c.out);
   const std::string om = c.dir + "/huge.om";
   // "OM", triangles, version 2, then 4e9 vertices, 1 face and 3 edges, little-endian.
   write_file(om, std::string("OMT\x02\x00\x28\x6b\xee\x01\x00\x00\x00\x03\x00\x00\x00", 16));

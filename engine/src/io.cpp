@@ -14,6 +14,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <regex>
 #include <sstream>
 #include <string_view>
 
@@ -268,7 +269,12 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
     // fuzz_mesh), and the counts of binary OFF are not checked here, so both are refused.
     std::string magic, word;
     in >> magic;
-    if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) return -1;
+    // OpenMesh's reader takes a first word that merely starts like OFF ("OFFouter)0R", found by
+    // fuzz_mesh: tests/regress/mesh/off_magic_glued) and reads counts from it that make it
+    // allocate gigabytes, so the word must be one of the OFF magics and nothing else.
+    static const std::regex kMagic("(ST)?C?N?4?n?OFF");
+    if (!std::regex_match(magic, kMagic))
+      input_error(path, "not an OFF file: its first word is '" + magic + "', not OFF (or COFF, NOFF, STOFF, 4OFF, nOFF ...)");
     long long nv = 0, nf = 0;
     in >> word;
     if (word == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
