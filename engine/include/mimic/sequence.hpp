@@ -36,12 +36,13 @@ std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 inline constexpr const char* kSequencePipeline =
     "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
 
-// The default transfer of a video: `displacement` low-passed over 8 mean edges rather than a
-// still's 6, since depth and base-point noise are fresh in every frame. The low-pass also blurs
-// the expression itself (the truth of the shared video through it: 0.45 mm off at 6 edges,
-// 0.81 at 10), so it is no wider than the noise needs: with the depth flow on, 8 measured as
-// well as 10 with detector base points and better with noisy ones (README, "A performance").
-inline constexpr const char* kSequenceTransfer = "displacement:smooth=8";
+// The default transfer of a video: `displacement` low-passed over 10 mean edges rather than a
+// still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
+// measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
+// less jitter with both (README, "A performance"). The low-pass also blurs the expression
+// itself (the shared video's truth through it: 0.45 mm off at 6 edges, 0.81 at 10); with the
+// depth flow on, 8 edges measured better (README).
+inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
 
 struct SequenceOptions {
   // F, its base points, the camera, depth options, the pipeline and schedule of the neutral
@@ -73,7 +74,9 @@ struct SequenceOptions {
   // edges apart (0: off), their prior toward the fit's motion, point-to-plane rounds a frame.
   // Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm across, the size of the
   // chin or a brow; a weak prior lets the depth decide wherever the patch is curved at all.
-  double flow_spacing = 4;
+  // Off by default until a frame it leaves with a new self-intersection (clean base points on
+  // the shared video) is understood (README, "A performance").
+  double flow_spacing = 0;
   double flow_prior = 0.005;
   int flow_rounds = 6;
 };
