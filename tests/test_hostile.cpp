@@ -152,6 +152,12 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
                ply + ": PLY header line 'property\"list uchar int vertex_indices' is none of format, element, property, "
                      "comment, obj_info, end_header",
                c.out);
+  // OpenMesh's ASCII reader loops as often as a face's count says (tests/regress/cloud/ply_face_count_huge).
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                  "32222222222222222222222 0 1 2\n");
+  expect_error(c.args("-r " + ply), ply + ": 'face' 0 says it has '32222222222222222222' indices and lists 3", c.out);
+  expect_error(c.args("-t " + ply), ply + ": 'face' 0 says it has", c.out);
   write_file(ply, "ply\nformat binary_little_endian 1e\nelement vertex 1\nproperty float x\nend_header\n0\n");
   expect_error(c.args("-r " + ply), ply + ": PLY header line 'format binary_little_endian 1e' is not 'format", c.out);
 }

@@ -261,7 +261,28 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
   std::ifstream in(path, std::ios::binary);
   const long long bytes = file_bytes(path);
   if (ext == ".ply") {
-    for (const auto& e : read_ply_header(path, in).elements)
+    const PlyHeader h = read_ply_header(path, in);
+    // OpenMesh's ASCII reader takes a face's vertex count as it stands and loops that many
+    // times, so a count of 10^80 hangs it (fuzz_cloud: tests/regress/cloud/ply_face_count_huge).
+    // Where a face is its list alone, the count must be the number of indices on its line.
+    if (h.format == "ascii") {
+      std::string line;
+      for (const auto& e : h.elements) {
+        const bool list_only = e.props.size() == 1 && !e.props[0].count_type.empty();
+        for (long i = 0; i < e.count && std::getline(in, line); ++i) {
+          if (!list_only) continue;
+          std::istringstream ls(line);
+          std::string first, word;
+          ls >> first;
+          long n = 0;
+          while (ls >> word) ++n;
+          if (first != std::to_string(n))
+            input_error(path, "'" + e.name + "' " + std::to_string(i) + " says it has '" + first.substr(0, 20) +
+                                  "' indices and lists " + std::to_string(n));
+        }
+      }
+    }
+    for (const auto& e : h.elements)
       if (e.name == "face") return e.count;
   } else if (ext == ".off") {
     // "[ST][C][N][4][n]OFF", then "nV nF nE". OpenMesh's reader takes the next two words as
