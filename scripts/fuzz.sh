@@ -1,33 +1,38 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan into build-fuzz/ and runs each
-# for a fixed time: `bash scripts/fuzz.sh [SECONDS] [TARGET...]` (default 60 s, every target).
-# Each starts from its seeds in fuzz/corpus/<target>/ (kept) and grows build-fuzz/corpus/<target>/
+# for a fixed time: `bash scripts/fuzz.sh [SECONDS] [TARGET...]` (default 60 s, every target;
+# CI runs 30 s each, .ci/run). FUZZ_BUILD=dir builds elsewhere (two people fuzzing in one tree).
+# Each starts from its seeds in fuzz/corpus/<target>/ (kept) and grows $FUZZ_BUILD/corpus/<target>/
 # (not kept). A finding (crash, hang over 10 s, sanitizer report, more than 2 GB allocated)
-# stops the script with a non-zero status, its input in build-fuzz/findings/<target>/: keep it
-# under tests/regress/ with the fix, where CTest replays it.
+# stops the script with a non-zero status, its input in $FUZZ_BUILD/findings/<target>/: keep it
+# under tests/regress/<target>/ with the fix, where CTest replays it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(mesh cloud depth camera base_points spec)
+build=${FUZZ_BUILD:-build-fuzz}
 bash scripts/deps.sh
-cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DMIMIC_FUZZ=ON \
-  -DBUILD_TESTING=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
+# -O1 -g1, as the sanitized suite: about half the compile time of -O2 -g, which in CI is most
+# of this script's cost, and line numbers are all a report needs.
+launcher=(); command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DCMAKE_CXX_COMPILER=clang++ -DMIMIC_FUZZ=ON -DBUILD_TESTING=OFF "${launcher[@]}" >/dev/null
+cmake --build "$build" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 for t in "${targets[@]}"; do
-  mkdir -p "build-fuzz/corpus/$t" "build-fuzz/findings/$t"
-  log="build-fuzz/fuzz_$t.log"
+  mkdir -p "$build/corpus/$t" "$build/findings/$t"
+  log="$build/fuzz_$t.log"
   # -malloc_limit_mb: one allocation over 2 GB is a finding, the resource bounds' test.
-  if ! "build-fuzz/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$t/" \
-      "build-fuzz/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1; then
+  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
+      -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/findings/$t/" \
+      "$build/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1; then
     tail -n 60 "$log" >&2
-    echo "fuzz_$t: FINDING, input in build-fuzz/findings/$t/ (log: $log)" >&2
+    echo "fuzz_$t: FINDING, input in $build/findings/$t/ (log: $log)" >&2
     exit 1
   fi
   echo "fuzz_$t: $(grep -o 'number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$') executions in ${seconds} s, no finding"
