@@ -136,7 +136,7 @@ std::string f0(double v) {
 Command add_bench(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("bench", "run pipelines over case folders and tabulate errors and times");
   struct State {
-    std::vector<std::string> cases, pipelines{"ratio+crossing+laplacian"}, kinds{"clean", "noisy"};
+    std::vector<std::string> cases, pipelines{kDefaultPreset}, kinds{"clean", "noisy"};
     std::vector<std::string> transfers{"fit"};
     std::string out = "bench", keep;
     std::string align = "rigid", align_points = "auto";
@@ -283,6 +283,7 @@ Command add_bench(CLI::App& app, Globals& g) {
             args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
                                      base_neutral, "--transfer", t});
           if (!so.guard) args.push_back("--no-guard");
+          if (so.guard && so.guard_once) args.push_back("--guard-once");
           if (!so.warm_start) args.push_back("--no-warm-start");
           args.insert(args.end(), {"--base-rings", std::to_string(so.base_rings)});
           args.insert(args.end(), {"--pull", so.pull});

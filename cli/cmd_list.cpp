@@ -36,7 +36,7 @@ void print_presets() {
     if (p.name == kSequencePreset) role += role.empty() ? " (the default of sequence" : ", and of sequence";
     if (!role.empty()) role += ")";
     std::cout << "  " << p.name << "  " << p.summary << role << "\n      =";
-    for (const auto& [option, value] : preset_options(p)) std::cout << " " << option << " " << value;
+    for (const auto& [option, value] : preset_options(p)) std::cout << " " << option << (value.empty() ? "" : " " + value);
     std::cout << "\n";
   }
   std::cout << "\n";

@@ -83,6 +83,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
   cmd.add_option("--guard-rings", s.guard_rings, "rings of neighbours the guard holds back with a crossing vertex")
       ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("!--no-guard", s.guard, "let the surface cross itself (the guard holds back vertices that would)");
+  cmd.add_flag("--guard-once", s.guard_once,
+               "guard once, after the last iteration (untangle, then hold back what still crosses), not after every deformation");
   cmd.add_flag("!--no-warm-start", s.warm_start, "do not deform with the base points alone before the first search");
   cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and this many rings around it")
       ->check(kNonNegative)->capture_default_str();

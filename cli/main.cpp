@@ -1,6 +1,7 @@
 // mimic: transfer an expression seen in a depth image onto a reference face mesh.
 // Exit codes: 0 success, 2 bad usage or input, 1 internal failure, 130 cancelled (Ctrl-C).
 #include <dlfcn.h>
+#include <malloc.h>
 #include <unistd.h>
 #include <omp.h>
 
@@ -76,9 +77,20 @@ void return_environment_slot() {
 
 }  // namespace
 
+// A fit allocates and frees the same few large buffers (positions, sparse systems, box trees)
+// over and over. glibc gives the top of the heap back to the kernel whenever 128 KiB are free
+// there, and the next allocation faults every page in again, zeroed: that was a sixth of a
+// fit's CPU time, as system time. The heap now keeps what it has grown to (a run's peak, which
+// it reaches anyway), and large blocks come from it rather than from fresh mappings.
+void keep_heap() {
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+}
+
 int main(int argc, char** argv) {
   return_environment_slot();
   single_threaded_blas();
+  keep_heap();
   using namespace mimic;
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};

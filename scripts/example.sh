@@ -7,5 +7,5 @@ bash scripts/build.sh
 ./build/mimic transfer \
   --reference assets/heart/circle.obj --target assets/heart/heart.ply \
   --base-ref assets/heart/base_circle.txt --base-target assets/heart/base_heart.txt \
-  --radius 0.25 --iterations 6 --svg out/heart --out out/heart/R.obj
+  --pipeline seed --radius 0.25 --svg out/heart --out out/heart/R.obj
 echo "pictures: out/heart/iteration_0[1-6].svg and out/heart/iteration_06.png"

@@ -25,7 +25,7 @@ using mimic::test::expect_error;
 
 TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   CliCase c;
-  const auto r = run_mimic(c.args("--filter none"));
+  const auto r = run_mimic(c.args("--filter none -k 6"));
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const std::string stem = c.dir + "/out/R";
@@ -54,11 +54,11 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
   // The RMS is reporting only: measured when asked for, at the end (--rms) or at every iteration.
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].is_null());
-  REQUIRE(run_mimic(c.args("--filter none --rms")).code == 0);
+  REQUIRE(run_mimic(c.args("--filter none -k 6 --rms")).code == 0);
   report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
   CHECK(report["iterations"][1]["rms"].is_null());
   CHECK(report["totals"]["final_rms"].get<double>() > 0);
-  REQUIRE(run_mimic(c.args("--filter none --rms-every-iteration")).code == 0);
+  REQUIRE(run_mimic(c.args("--filter none -k 6 --rms-every-iteration")).code == 0);
   report = nlohmann::json::parse(mimic::test::read_file(stem + ".report.json"));
   CHECK(report["totals"]["final_rms"].get<double>() < report["iterations"][1]["rms"].get<double>());
   const std::string disp = mimic::test::read_file(stem + ".displacement.csv");
@@ -67,7 +67,7 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
 
 TEST_CASE("cli: progress is one line per iteration on stderr, listing unmatched points") {
   CliCase c;
-  const std::string a = c.args();
+  const std::string a = c.args("-k 6");
   const auto r = run_mimic(a.substr(3));  // without -q
   CHECK(r.code == 0);
   for (int k = 1; k <= 6; ++k) CHECK(r.out.find("iteration " + std::to_string(k) + "/6") != std::string::npos);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -29,11 +30,11 @@ TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
   const std::string out = temp_dir() + "/bench";
-  const auto r = run_mimic("bench --cases " + faces + kCase + " --targets clean noisy -o " + out);
+  const auto r = run_mimic("bench --cases " + faces + kCase + " -p seed --targets clean noisy -o " + out);
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   // Not on a terminal, the progress is a plain line as each run starts.
-  CHECK(r.out.find("run 1/2: c01_jaw_open_A-id0_B-id1 clean ratio+crossing+laplacian") != std::string::npos);
+  CHECK(r.out.find("run 1/2: c01_jaw_open_A-id0_B-id1 clean seed") != std::string::npos);
   CHECK(r.out.find("run 2/2: c01_jaw_open_A-id0_B-id1 noisy") != std::string::npos);
   const auto j = nlohmann::json::parse(read_file(out + ".json"));
   REQUIRE(j["rows"].size() == 4);  // do-nothing and the seed, clean and noisy
@@ -54,6 +55,34 @@ TEST_CASE("faces: the seed pipeline fits a shared case better than doing nothing
     CHECK(seed < nothing);
   }
   CHECK(read_file(out + ".md").find("| c01_jaw_open_A-id0_B-id1 | clean | do-nothing |") != std::string::npos);
+}
+
+TEST_CASE("faces: the default one fit gets the face's shape nearer than the seed does, and crosses nowhere") {
+  // The smile: without a guard its fit crosses itself at 240 triangle pairs; guarded after
+  // every step (the seed) whole regions stay behind. The default guards once, at the end.
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string out = temp_dir() + "/bench";
+  const auto r = run_mimic("bench --cases " + faces + "/c04_smile_A-id0_B-id1 -p seed -p default --targets clean noisy -o " + out);
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(read_file(out + ".json"));
+  for (const char* kind : {"clean", "noisy"}) {
+    CAPTURE(kind);
+    std::map<std::string, double> face;  // pipeline -> fit shape on the face, mm
+    for (const auto& row : j["rows"]) {
+      if (row["target"] != kind) continue;
+      face[row["pipeline"]] = row["fit"]["shape"]["face_mean_mm"];
+      if (row["pipeline"] == "default") {
+        CHECK(row["transfer"]["self_intersections_introduced"] == 0);
+        CHECK(row["ms"]["guard"].get<double>() > 0);
+      }
+    }
+    MESSAGE(std::string(kind) << ": face shape, doing nothing " << face["do-nothing"] << ", seed " << face["seed"] << ", default "
+                 << face["default"] << " mm");
+    CHECK(face["default"] < face["seed"] - 0.3);
+    CHECK(face["seed"] < face["do-nothing"]);
+  }
 }
 
 TEST_CASE("faces: bad depth inputs give one clear message and exit 2") {

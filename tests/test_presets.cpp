@@ -66,10 +66,11 @@ TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
     CHECK(by_name == report_of(c, expansion));
     CHECK(R == read_file(c.dir + "/out/R.ply"));
   }
-  // Without a pipeline a transfer runs the preset `default`: what it ran before presets existed.
+  // Without a pipeline a transfer runs the preset `default`.
   const nlohmann::json plain = report_of(c, "");
   CHECK(plain == report_of(c, std::string("--pipeline ") + mimic::kDefaultPreset));
-  CHECK(plain["pipeline"] == "ratio+crossing+laplacian");
+  CHECK(plain["pipeline"] == mimic::find_preset(mimic::kDefaultPreset)->pipeline);
+  CHECK(plain["schedule"]["guard_once"] == true);
 }
 
 TEST_CASE("presets: an option given beside a preset wins over the preset's, and an unknown name lists them") {

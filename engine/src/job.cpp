@@ -310,7 +310,7 @@ nlohmann::json iterations_json(const TransferResult& result, const std::vector<s
     iters.push_back({{"k", r.k}, {"radius", r.radius}, {"step", r.step}, {"pairs_found", r.pairs_found},
                      {"pairs_kept", r.pairs_kept}, {"rejected", rej}, {"unmatched_count", r.unmatched.size()},
                      {"unmatched", r.unmatched}, {"rms", r.rms},
-                     {"held_back", r.held_back}, {"guard_rounds", r.guard_rounds},
+                     {"held_back", r.held_back}, {"guard_rounds", r.guard_rounds}, {"untangled", r.untangled},
                      {"ms", {{"search", r.ms_search}, {"filter", r.ms_filter}, {"deform", r.ms_deform},
                              {"guard", r.ms_guard}, {"measure", r.ms_measure}}}});
     search += r.ms_search, filter += r.ms_filter, deform += r.ms_deform, guard += r.ms_guard, measure += r.ms_measure;
@@ -375,7 +375,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   j["pipeline"] = opt.pipeline.str();
   j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
-                   {"guard", opt.schedule.guard}};
+                   {"guard", opt.schedule.guard}, {"guard_once", opt.schedule.guard && opt.schedule.guard_once}};
   j["alignment"] = alignment_json(in.alignment);
   j["warnings"] = in.warnings;
   json ms = {{"load", in.ms_load}, {"align", in.ms_align}};

@@ -17,13 +17,18 @@ const std::vector<Preset>& presets() {
     seed.iterations = 6, seed.radius_edges = 1.5, seed.relax = 2.0, seed.step = "linear", seed.pull = "auto";
     seed.guard_rings = 2, seed.base_rings = 3;
     t.push_back(seed);
-    // The defaults: a preset without schedule settings takes the command's own.
-    t.push_back({"default", "what a transfer runs when given no pipeline: today the seed's search, filter and "
-                            "deformation with the schedule's defaults", "ratio+crossing+laplacian"});
+    // One fit: the depth pulls along its normal with little weight, the base points lead, three
+    // iterations, and the guard once at the end rather than after every step, which held back
+    // whole regions for the rest of the fit (README, "How the defaults were chosen").
+    Preset one{"default", "one fit (no --target-neutral): two fits' search, filters and weights, three "
+                          "iterations, the guard once at the end",
+               "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
+    one.iterations = 3, one.guard_once = true;  // pull: the command's auto (plane for a depth image)
+    t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
                            "little weight and pulling along the normal only",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
-    two.pull = "plane";
+    two.pull = "plane", two.iterations = 3;
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};
@@ -54,6 +59,7 @@ std::vector<std::pair<std::string, std::string>> preset_options(const Preset& p)
   if (p.pull) out.emplace_back("--pull", *p.pull);
   if (p.guard_rings) out.emplace_back("--guard-rings", std::to_string(*p.guard_rings));
   if (p.base_rings) out.emplace_back("--base-rings", std::to_string(*p.base_rings));
+  if (p.guard_once) out.emplace_back("--guard-once", "");
   return out;
 }
 
@@ -80,6 +86,7 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
   set(p->pull, s.pull, "--pull");
   set(p->guard_rings, s.guard_rings, "--guard-rings");
   set(p->base_rings, s.base_rings, "--base-rings");
+  if (p->guard_once && !given("--no-guard")) s.guard_once = true;
   return PipelineSpec::parse(p->pipeline);
 }
 

@@ -253,7 +253,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     Points next = p_.deformation->solve(R, {}, base_constraints(patches, base, P, 1.0), ctx);
     check_shape(next, R, 0);
     rep.ms_deform = ms_since(t0);
-    if (options_.guard) {
+    if (options_.guard && !options_.guard_once) {
       t0 = Clock::now();
       next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
       rep.ms_guard = ms_since(t0);
@@ -332,9 +332,19 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     Points next = p_.deformation->solve(R, pc, base_constraints(patches, base, P, ctx.step), ctx);
     check_shape(next, R, k);
     rep.ms_deform = ms_since(t0);
-    if (options_.guard) {
+    if (options_.guard && (!options_.guard_once || k == K)) {
       t0 = Clock::now();
-      next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
+      if (options_.guard_once) {
+        // What untangle leaves crossing goes back toward F, the one shape known clean. Crossings
+        // only: a fit that crosses nowhere may still flip a few triangles where B's face folds
+        // (the shared ground truths flip 10-36 of F's), and the guard's halvings toward F cost
+        // a region its whole fit.
+        int left = 0;
+        next = untangle(F, next, 100, &rep.untangled, &left, &allowed);
+        if (left > 0) next = guarded_step(R, faces, *tree_, rest, rest, next, allowed, options_.guard_rings, false, rep);
+      } else {
+        next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
+      }
       rep.ms_guard = ms_since(t0);
     }
     R.set_positions(next);

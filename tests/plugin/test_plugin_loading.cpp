@@ -57,7 +57,7 @@ TEST_CASE("plugin: --plugin adds the example's strategy to mimic list, beside th
 
 TEST_CASE("plugin: a transfer runs with the plugin's correspondence strategy") {
   Case c;
-  auto r = run("--plugin " + example + " " + c.transfer("--corr example_nearest:max_angle=45 --rms"));
+  auto r = run("--plugin " + example + " " + c.transfer("--corr example_nearest:max_angle=45 -k 6 --rms"));
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   const std::string stem = c.dir + "/out/R";

@@ -22,6 +22,7 @@ struct Preset {
   std::optional<double> radius_edges, relax;
   std::optional<std::string> step, pull;
   std::optional<int> guard_rings, base_rings;
+  bool guard_once = false;  // --guard-once
 };
 
 // The presets, in the order `mimic list` shows them.
@@ -35,9 +36,7 @@ std::vector<std::pair<std::string, std::string>> preset_options(const Preset& pr
 // Which preset a command runs when it is given no pipeline. One name each, so that choosing
 // another default is a one-line change here.
 inline constexpr const char* kDefaultPreset = "default";  // one fit
-// With --target-neutral. Still the one-fit default: `two-fits` holds the README's two-fit
-// settings, and becomes the default here once issue 12 settles the best defaults.
-inline constexpr const char* kTwoFitsDefaultPreset = "default";
+inline constexpr const char* kTwoFitsDefaultPreset = "two-fits";  // with --target-neutral
 inline constexpr const char* kSequencePreset = "video";  // every fit of `mimic sequence`
 
 // A --pipeline value: a preset's name, or a spec corr+filter+...+deform. A preset's schedule

@@ -24,6 +24,12 @@ struct SchedulerOptions {
   // vertices involved (and `guard_rings` rings around them) move only part of the way, halved
   // until the surface is clean. Intersections F already has are not R's doing and are left.
   bool guard = true;
+  // Guard once, after the last iteration, instead of after every deformation: the parts that
+  // cross and touch in F move together (untangle), and the guard then holds back what still
+  // crosses or flipped, from F. Held back at every step, a crossing region stays behind for
+  // the whole fit, and its rings with it; on the shared cases that cost 0.8 mm of face shape
+  // (README, "How the defaults were chosen"), and most of the guard's time.
+  bool guard_once = false;
   // Where a pair pulls its vertex p: "point", to the target point q (the slides); "plane", to
   // the foot of p on q's tangent plane (point-to-plane), which does not slide p along the surface.
   std::string pull = "point";
@@ -61,6 +67,7 @@ struct IterationReport {
   // (see SchedulerOptions::rms_every_iteration).
   double rms = std::numeric_limits<double>::quiet_NaN();
   int held_back = 0;           // vertices the guard kept from going all the way
+  int untangled = 0;           // with guard_once, at the last iteration: vertices untangle moved
   int guard_rounds = 0;        // halvings the guard needed
   double ms_search = 0.0, ms_filter = 0.0, ms_deform = 0.0, ms_guard = 0.0, ms_measure = 0.0;  // measure: the rms
 };
