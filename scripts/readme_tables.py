@@ -326,7 +326,33 @@ def sequences(args):
                   "frames with new self-x", "frames/s", "wall (s)", "peak (MB)"], rows)
 
 
-TABLES = {"means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
+def shape(args):
+    """The fit's shape per case and target kind: mean distance to B's truth after the best
+    similarity alignment, on the narrow face (and, in the mean rows, over every vertex), for doing
+    nothing and each pipeline; then the self-intersections each introduced, summed."""
+    b = Bench(args[0])
+    pipes = list(dict.fromkeys(pipeline_label(r) for r in b.runs))
+    cell = {}
+    for r in b.nothing + b.runs:
+        cell[(r["case"], r["target"], "do-nothing" if r["mode"] == "-" else pipeline_label(r))] = r
+    cases = list(dict.fromkeys(r["case"] for r in b.rows))
+    kinds = list(dict.fromkeys(r["target"] for r in b.rows))
+    names = ["do-nothing"] + pipes
+    face = lambda r: r["fit"]["shape"]["face_mean_mm"]
+    rows = []
+    for kind in kinds:
+        for case in cases:
+            rows.append([short(case), kind] + [f2(face(cell[(case, kind, n)])) for n in names])
+    for kind in kinds:
+        rs = {n: [cell[(c, kind, n)] for c in cases] for n in names}
+        rows.append(["**mean, face**", kind] + [f2(mean(face(r) for r in rs[n])) for n in names])
+        rows.append(["mean, all vertices", kind] + [f2(mean(r["fit"]["shape"]["all_mean_mm"] for r in rs[n])) for n in names])
+        rows.append(["new self-x, summed", kind] + ["–"] + [
+            f0(sum(r["transfer"]["self_intersections_introduced"] for r in rs[n])) for n in pipes])
+    return table(["case", "T"] + [f"{n} (mm)" if n == "do-nothing" else f"`{n}` (mm)" for n in names], rows)
+
+
+TABLES = {"shape": shape, "means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
           "transfer": transfer, "transfer-summary": transfer_summary, "phases": phases, "scaling": scaling, "sequences": sequences}
 
 
