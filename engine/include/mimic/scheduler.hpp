@@ -25,10 +25,10 @@ struct SchedulerOptions {
   // until the surface is clean. Intersections F already has are not R's doing and are left.
   bool guard = true;
   // Guard once, after the last iteration, instead of after every deformation: the parts that
-  // cross and touch in F move together (untangle), and the guard then holds back what still
-  // crosses or flipped, from F. Held back at every step, a crossing region stays behind for
-  // the whole fit, and its rings with it; on the shared cases that cost 0.8 mm of face shape
-  // (README, "How the defaults were chosen"), and most of the guard's time.
+  // cross and touch in F move together (untangle), and the guard then holds back, toward F,
+  // what still crosses (crossings only, no flips). Held back at every step, a crossing region
+  // stays behind for the whole fit, and its rings with it: on every shared case that fitted
+  // the face's shape worse than no guard at all (README, "A face from a depth image").
   bool guard_once = false;
   // Where a pair pulls its vertex p: "point", to the target point q (the slides); "plane", to
   // the foot of p on q's tangent plane (point-to-plane), which does not slide p along the surface.
