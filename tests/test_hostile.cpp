@@ -176,6 +176,8 @@ TEST_CASE("hostile: a NaN strategy parameter and an integer out of int's range a
   const Case c;
   expect_error(c.args("--deform laplacian:weight=nan"), "parameter 'weight' must be a number, got 'nan'", c.out);
   expect_error(c.args("--deform arap:iterations=1e300"), "parameter 'iterations' must be an integer, got '1e300'", c.out);
+  expect_error(c.args("--corr ratio:max_error=-1"), "ratio: max_error must be 0 or more", c.out);
+  expect_error(c.args("--corr ratio:min_angle=90"), "ratio: min_angle must be in [0, 90) degrees", c.out);
 }
 
 // ---- README, "Bad input": one test per row group, each file as a user would hand it over ----

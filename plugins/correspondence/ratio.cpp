@@ -18,7 +18,12 @@ class Ratio final : public Correspondence {
  public:
   explicit Ratio(const Params& p)
       : max_error_(p.get_double("max_error")),
-        min_sine_(std::sin(p.get_double("min_angle") * M_PI / 180.0)) {}
+        min_sine_(std::sin(p.get_double("min_angle") * M_PI / 180.0)) {
+    // A bound below zero would reject every candidate, silently: the run would fit nothing.
+    if (!(max_error_ >= 0)) throw InputError("ratio: max_error must be 0 or more (got " + std::to_string(max_error_) + ")");
+    const double angle = p.get_double("min_angle");
+    if (!(angle >= 0 && angle < 90)) throw InputError("ratio: min_angle must be in [0, 90) degrees (got " + std::to_string(angle) + ")");
+  }
 
   std::vector<Pair> find(const Mesh& R, const Target& T, const IterationContext& ctx) override {
     const BasePoints& B = *ctx.base;
