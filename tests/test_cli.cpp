@@ -45,6 +45,8 @@ TEST_CASE("cli: transfer on any mesh and cloud writes all four outputs") {
     CAPTURE(phase);
     CHECK(report["totals"]["ms"][phase].get<double>() == doctest::Approx(sum).epsilon(1e-12));
   }
+  // What depends on F alone (the deformation's precompute, F's own intersections) is a phase too.
+  CHECK(report["totals"]["ms"]["precompute"].get<double>() > 0);
   const auto& last = report["iterations"].back();
   CHECK(last["pairs_kept"].get<int>() > 50);
   CHECK(last.contains("unmatched"));

@@ -399,6 +399,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
     max_disp = std::max(max_disp, d);
     mean_disp += d / R.rows();
   }
+  ms["precompute"] = result.ms_precompute + (job.neutral_fit ? job.neutral_fit->ms_precompute : 0.0);
   ms["transfer"] = job.ms_transfer;
   ms["total"] = job.ms_total + in.ms_load + in.ms_align + (neutral ? neutral->ms_load + neutral->ms_align : 0.0);
   j["totals"] = {{"iterations", result.iterations.size()},

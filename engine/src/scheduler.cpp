@@ -221,7 +221,9 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   // The same F as last time (a video's frames all deform one rest shape): its factorisations
   // and intersections stand. Compared exactly, so a changed F is never mistaken for the old one.
   const Points rest = F.positions();
+  TransferResult result;
   if (rest_.rows() != rest.rows() || rest_ != rest || faces_.rows() != F.n_faces()) {
+    const auto t0 = Clock::now();
     p_.deformation->precompute(F);
     faces_ = F.faces();
     // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
@@ -230,10 +232,10 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     tree_ = options_.guard ? std::make_unique<TriangleTree>(faces_, rest) : nullptr;
     allowed_ = options_.guard ? tree_->pairs(rest) : std::vector<std::pair<int, int>>{};
     rest_ = rest;
+    result.ms_precompute = ms_since(t0);
   }
   const Triangles& faces = faces_;
   const std::vector<std::pair<int, int>>& allowed = allowed_;
-  TransferResult result;
   const auto patches = base_patches(F, base, options_.base_rings);
   if (options_.warm_start) {
     // Iteration 0 to the strategies: a full step, and no pairs.

@@ -83,6 +83,9 @@ struct TransferResult {
   std::vector<Pair> pairs;
   std::vector<int> status;
   bool cancelled = false;
+  // What depends on F alone, computed when F changes (0 when the last run's F was the same):
+  // the deformation's precompute, the guard's box tree and F's own intersections, ms.
+  double ms_precompute = 0.0;
 };
 
 // Sees every iteration 1..K as it ends; return false to stop the run after it.
