@@ -231,7 +231,8 @@ TEST_CASE("metrics: the shape error forgives pose and size: a moved, scaled copy
   const Mesh g = test::grid(21, 21, 0.01);
   const Points flat = g.positions();
   const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
-  auto moved = [&](const Points& p) { return ((1.3 * p) * rot.transpose()).rowwise() + Eigen::RowVector3d(0.2, -0.1, 0.4); };
+  // Points, not auto: an Eigen expression would outlive the temporaries it refers to.
+  auto moved = [&](const Points& p) -> Points { return ((1.3 * p) * rot.transpose()).rowwise() + Eigen::RowVector3d(0.2, -0.1, 0.4); };
 
   // A copy rotated, moved and scaled by 1.3: all pose and size, no shape.
   const Points G = bumpy_grid_positions(g);

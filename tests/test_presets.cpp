@@ -69,7 +69,7 @@ TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
   // Without a pipeline a transfer runs the preset `default`.
   const nlohmann::json plain = report_of(c, "");
   CHECK(plain == report_of(c, std::string("--pipeline ") + mimic::kDefaultPreset));
-  CHECK(plain["pipeline"] == mimic::find_preset(mimic::kDefaultPreset)->pipeline);
+  CHECK(plain["pipeline"] == mimic::PipelineSpec::parse(mimic::find_preset(mimic::kDefaultPreset)->pipeline).str());
   CHECK(plain["schedule"]["guard_once"] == true);
 }
 
