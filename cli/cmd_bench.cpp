@@ -340,7 +340,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       return nlohmann::json{
           {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
           {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"relax", so.relax}, {"step", so.step},
-          {"pull", so.pull}, {"guard", so.guard}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
+          {"pull", so.pull}, {"guard", so.guard}, {"guard_once", so.guard && so.guard_once}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
           {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed}};
     };
     const nlohmann::json settings = settings_of(st->schedule);

@@ -33,8 +33,8 @@ BLOCK = re.compile(r"(<!-- table: (?P<spec>[^>]*?) -->\n)(?P<body>.*?)(<!-- /tab
 # What each bench setting is by default, to label a file by what it changed.
 DEFAULTS = {"align": "rigid", "align_points": "auto", "iterations": 6, "radius": 0.0, "radius_edges": 1.5,
             "relax": 2.0, "step": "linear", "pull": "auto", "guard": True, "guard_rings": 2,
-            "warm_start": True, "base_rings": 3, "base_noise": 0.0, "base_noise_seed": 1}
-FLAGS = {"guard": "--no-guard", "warm_start": "--no-warm-start"}
+            "guard_once": False, "warm_start": True, "base_rings": 3, "base_noise": 0.0, "base_noise_seed": 1}
+FLAGS = {"guard": "--no-guard", "guard_once": "--guard-once", "warm_start": "--no-warm-start"}
 OPTION = {"iterations": "-k", "align_points": "--align-points"}
 
 

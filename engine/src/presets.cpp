@@ -88,7 +88,7 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
   set(p->pull, s.pull, "--pull");
   set(p->guard_rings, s.guard_rings, "--guard-rings");
   set(p->base_rings, s.base_rings, "--base-rings");
-  if (p->guard_once && !given("--no-guard")) s.guard_once = true;
+  if (p->guard_once) s.guard_once = true;  // moot under --no-guard, which turns every guard off
   return PipelineSpec::parse(p->pipeline);
 }
 
