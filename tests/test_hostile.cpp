@@ -86,6 +86,13 @@ TEST_CASE("hostile: OFF and OM headers claiming absurd counts are refused before
   // (tests/regress/mesh/off_magic_glued).
   write_file(off, "OFFouter)0R 0 1\n");
   expect_error(c.args("-r " + off), off + ": not an OFF file: its first word is 'OFFouter)0R', not OFF", c.out);
+  // OpenMesh skips the rest of the magic's line, so counts there left it reading garbage counts
+  // from the end of the file (tests/regress/mesh/off_counts_on_magic_line); a tetrahedron's
+  // header on one line is refused with what to change.
+  write_file(off, "OFF 4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  expect_error(c.args("-r " + off), off + ": the OFF header's first line must be 'OFF' alone; put the vertex and face counts on the next line", c.out);
+  write_file(off, "OFF BINARY\n");
+  expect_error(c.args("-r " + off), off + ": binary OFF is not supported", c.out);
   const std::string om = c.dir + "/huge.om";
   // "OM", triangles, version 2, then 4e9 vertices, 1 face and 3 edges, little-endian.
   write_file(om, std::string("OMT\x02\x00\x28\x6b\xee\x01\x00\x00\x00\x03\x00\x00\x00", 16));

@@ -288,17 +288,26 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
     // "[ST][C][N][4][n]OFF", then "nV nF nE". OpenMesh's reader takes the next two words as
     // the counts, whatever they are: a comment there made it reserve 2e9 vertices (found by
     // fuzz_mesh), and the counts of binary OFF are not checked here, so both are refused.
-    std::string magic, word;
-    in >> magic;
+    std::string first_line, magic, word, rest;
+    std::getline(in, first_line);
+    std::istringstream first(first_line);
+    first >> magic;
     // OpenMesh's reader takes a first word that merely starts like OFF ("OFFouter)0R", found by
     // fuzz_mesh: tests/regress/mesh/off_magic_glued) and reads counts from it that make it
     // allocate gigabytes, so the word must be one of the OFF magics and nothing else.
     static const std::regex kMagic("(ST)?C?N?4?n?OFF");
     if (!std::regex_match(magic, kMagic))
       input_error(path, "not an OFF file: its first word is '" + magic + "', not OFF (or COFF, NOFF, STOFF, 4OFF, nOFF ...)");
+    // OpenMesh skips the rest of the magic's line and reads the counts from the next; counts on
+    // the magic's line left it reading them from the data, or from nothing at the end of the
+    // file, and reserving what an uninitialised count said (fuzz_mesh:
+    // tests/regress/mesh/off_counts_on_magic_line).
+    if (first >> rest) {
+      if (rest == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
+      input_error(path, "the OFF header's first line must be '" + magic + "' alone; put the vertex and face counts on the next line");
+    }
     long long nv = 0, nf = 0;
     in >> word;
-    if (word == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
     if (!(std::istringstream(word) >> nv) || !(in >> nf))
       input_error(path, "the OFF header has no vertex and face counts after '" + magic +
                             "' (a comment there is not supported)");
