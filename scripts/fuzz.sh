@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan into build-fuzz/ and runs each
 # for a fixed time: `bash scripts/fuzz.sh [SECONDS] [TARGET...]` (default 60 s, every target;
-# CI runs 30 s each, .ci/run). FUZZ_BUILD=dir builds elsewhere (two people fuzzing in one tree).
+# CI runs 20 s each, .ci/run). FUZZ_BUILD=dir builds elsewhere (two people fuzzing in one tree).
+# The mutations follow FUZZ_SEED (default 1), so a run repeats the one before it as far as its
+# time takes it: a CI run finds nothing that a longer run with the same seed here did not.
+# FUZZ_SEED=0 draws a new seed each run, for exploring.
 # Each starts from its seeds in fuzz/corpus/<target>/ (kept) and grows $FUZZ_BUILD/corpus/<target>/
 # (not kept). A finding (crash, hang over 10 s, sanitizer report, more than 2 GB allocated)
 # stops the script with a non-zero status, its input in $FUZZ_BUILD/findings/<target>/: keep it
@@ -13,6 +16,7 @@ shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(mesh cloud depth camera base_points spec)
 build=${FUZZ_BUILD:-build-fuzz}
+seed=${FUZZ_SEED:-1}
 bash scripts/deps.sh
 # -O1 -g1, as the sanitized suite: about half the compile time of -O2 -g, which in CI is most
 # of this script's cost, and line numbers are all a report needs.
@@ -28,7 +32,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/corpus/$t" "$build/findings/$t"
   log="$build/fuzz_$t.log"
   # -malloc_limit_mb: one allocation over 2 GB is a finding, the resource bounds' test.
-  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
+  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -seed="$seed" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/findings/$t/" \
       "$build/corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1; then
     tail -n 60 "$log" >&2

@@ -1,7 +1,10 @@
 // The engine's parts: parameters, registry, kd-tree, mesh facade, base points, I/O, scheduler.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "builtin.hpp"
@@ -161,6 +164,29 @@ TEST_CASE("io: meshes, clouds and base-point files in the documented formats") {
   test::write_file(d + "/nofaces.obj", "v 0 0 0\nv 1 0 0\n");
   CHECK_THROWS_WITH_AS(read_mesh(d + "/nofaces.obj"), doctest::Contains("no triangles"), InputError);
   CHECK_THROWS_WITH_AS(read_mesh(d + "/missing.obj"), doctest::Contains("missing.obj"), InputError);
+  // Binary PLY, either byte order, with a property after the face list: the list walk that
+  // refuses a lying count (test_hostile) reads a well-formed file through.
+  for (const bool big : {false, true}) {
+    std::string ply = std::string("ply\nformat binary_") + (big ? "big" : "little") +
+                      "_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                      "element face 2\nproperty list uchar int vertex_indices\nproperty uchar flags\nend_header\n";
+    auto put = [&](auto v) {
+      char b[sizeof v];
+      std::memcpy(b, &v, sizeof v);
+      if (big) std::reverse(b, b + sizeof v);
+      ply.append(b, sizeof v);
+    };
+    for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 1.f, 1.f, 0.f}) put(c);
+    for (const std::array<int32_t, 3>& f : {std::array<int32_t, 3>{0, 1, 2}, {1, 3, 2}}) {
+      put(uint8_t{3});
+      for (int32_t i : f) put(i);
+      put(uint8_t{0});
+    }
+    test::write_file(d + "/tri.ply", ply);
+    const Mesh P = read_mesh(d + "/tri.ply");
+    CHECK(P.n_faces() == 2);
+    CHECK(P.position(3).isApprox(Eigen::Vector3d(1, 1, 0)));
+  }
 
   test::write_file(d + "/c.xyz", "# comment\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n");
   Target T = read_target(d + "/c.xyz");

@@ -163,8 +163,17 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
                   "32222222222222222222222 0 1 2\n");
-  expect_error(c.args("-r " + ply), ply + ": 'face' 0 says it has '32222222222222222222' indices and lists 3", c.out);
-  expect_error(c.args("-t " + ply), ply + ": 'face' 0 says it has", c.out);
+  expect_error(c.args("-r " + ply), ply + ": 'face' 0 says its list has 32222222222222222222 entries and its line has 3 words after the count", c.out);
+  expect_error(c.args("-t " + ply), ply + ": 'face' 0 says its list has", c.out);
+  // OpenMesh's binary reader allocates what a list's count says: 2e9 indices took 8 GB.
+  std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                       "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const int32_t face[4] = {2000000000, 0, 1, 2};
+  binary.append(reinterpret_cast<const char*>(xyz), sizeof xyz).append(reinterpret_cast<const char*>(face), sizeof face);
+  write_file(ply, binary);
+  expect_error(c.args("-r " + ply), ply + ": 'face' 0 says its list has 2000000000 entries and 12 bytes are left", c.out);
+  expect_error(c.args("-t " + ply), ply + ": 'face' 0 says its list has 2000000000 entries", c.out);
   write_file(ply, "ply\nformat binary_little_endian 1e\nelement vertex 1\nproperty float x\nend_header\n0\n");
   expect_error(c.args("-r " + ply), ply + ": PLY header line 'format binary_little_endian 1e' is not 'format", c.out);
 }

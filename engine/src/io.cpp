@@ -255,6 +255,74 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
   return h;
 }
 
+// Walks every element after the header, checking each list's count against what is left of
+// its line (ASCII) or of the file (binary), where OpenMesh's readers would take it as it stands.
+void check_ply_lists(const std::string& path, std::istream& in, const PlyHeader& h) {
+  auto has_list = [](const PlyElement& e) {
+    return std::any_of(e.props.begin(), e.props.end(), [](const PlyProperty& p) { return !p.count_type.empty(); });
+  };
+  auto refuse = [&](const PlyElement& e, long i, const std::string& count, const std::string& room) {
+    input_error(path, "'" + e.name + "' " + std::to_string(i) + " says its list has " + count.substr(0, 20) +
+                          " entries and " + room);
+  };
+  if (h.format == "ascii") {
+    std::string line, word;
+    for (const auto& e : h.elements)
+      for (long i = 0; i < e.count && std::getline(in, line); ++i) {
+        if (!has_list(e)) continue;
+        std::vector<std::string> words;
+        for (std::istringstream ls(line); ls >> word;) words.push_back(word);
+        size_t at = 0;
+        for (const auto& p : e.props) {
+          if (at >= words.size()) break;  // a short line is the reader's to refuse
+          if (p.count_type.empty()) { ++at; continue; }
+          const std::string& count = words[at++];
+          const size_t left = words.size() - at;
+          const bool last = &p == &e.props.back();  // then the list is the rest of the line
+          if (count.find_first_not_of("0123456789") != std::string::npos || count.size() > 9 ||
+              (last ? std::stoul(count) != left : std::stoul(count) > left))
+            refuse(e, i, count, "its line has " + std::to_string(left) + " words after the count");
+          at += std::stoul(count);
+        }
+      }
+    return;
+  }
+  const bool swap = h.format == "binary_big_endian";
+  std::vector<char> value(8);
+  long long left = file_bytes(path) - static_cast<long long>(in.tellg());
+  auto read = [&](const std::string& type) {
+    const int n = ply_size(path, type);
+    if (left < n || !in.read(value.data(), n)) return std::numeric_limits<double>::quiet_NaN();
+    left -= n;
+    if (swap) std::reverse(value.begin(), value.begin() + n);
+    return ply_value(type, value.data());
+  };
+  for (const auto& e : h.elements) {
+    if (!has_list(e)) {  // read_ply_header has checked that its rows fit
+      long long row = 0;
+      for (const auto& p : e.props) row += ply_size(path, p.type);
+      in.seekg(row * e.count, std::ios::cur);
+      left -= row * e.count;
+      continue;
+    }
+    for (long i = 0; i < e.count; ++i)
+      for (const auto& p : e.props) {
+        if (p.count_type.empty()) {
+          if (std::isnan(read(p.type)) && left <= 0) return;  // truncated: the reader's to refuse
+          continue;
+        }
+        const double count = read(p.count_type);
+        if (std::isnan(count)) return;
+        const int each = ply_size(path, p.type);
+        if (!(count >= 0) || count * each > static_cast<double>(left))
+          refuse(e, i, std::to_string(static_cast<long long>(count)), std::to_string(left) + " bytes are left");
+        const auto bytes = static_cast<long long>(count) * each;
+        in.seekg(bytes, std::ios::cur);
+        left -= bytes;
+      }
+  }
+}
+
 // OpenMesh's PLY, OFF and OM readers reserve what the header claims before reading the data.
 // Returns the faces the header claims (-1 where it says nothing: STL, OM).
 long long check_header_counts(const std::string& path, const std::string& ext) {
@@ -262,26 +330,12 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
   const long long bytes = file_bytes(path);
   if (ext == ".ply") {
     const PlyHeader h = read_ply_header(path, in);
-    // OpenMesh's ASCII reader takes a face's vertex count as it stands and loops that many
-    // times, so a count of 10^80 hangs it (fuzz_cloud: tests/regress/cloud/ply_face_count_huge).
-    // Where a face is its list alone, the count must be the number of indices on its line.
-    if (h.format == "ascii") {
-      std::string line;
-      for (const auto& e : h.elements) {
-        const bool list_only = e.props.size() == 1 && !e.props[0].count_type.empty();
-        for (long i = 0; i < e.count && std::getline(in, line); ++i) {
-          if (!list_only) continue;
-          std::istringstream ls(line);
-          std::string first, word;
-          ls >> first;
-          long n = 0;
-          while (ls >> word) ++n;
-          if (first != std::to_string(n))
-            input_error(path, "'" + e.name + "' " + std::to_string(i) + " says it has '" + first.substr(0, 20) +
-                                  "' indices and lists " + std::to_string(n));
-        }
-      }
-    }
+    // OpenMesh's readers take a list's count as it stands and loop (ASCII) or allocate (binary)
+    // that many times: a count of 10^80 hung the ASCII reader (fuzz_cloud:
+    // tests/regress/cloud/ply_face_count_huge), and 2e9 in a binary file allocated 8 GB. So
+    // every element is walked first, and a list must fit in its line (ASCII) or in the bytes
+    // left (binary).
+    check_ply_lists(path, in, h);
     for (const auto& e : h.elements)
       if (e.name == "face") return e.count;
   } else if (ext == ".off") {
