@@ -40,6 +40,9 @@ struct Row {
   ShapeError fit_shape, nothing_shape;  // that fit's shape, and F's (doing nothing), against B's truth
   double fit_rms = 0;
   nlohmann::json ms = nlohmann::json::object();
+  // The last repair, from the report: with two fits the transfer's (transfer_untangled,
+  // transfer_held_back), else the last iteration's (untangled, held_back).
+  nlohmann::json repair = nlohmann::json::object();
   double wall_ms = 0, peak_mb = 0;
 };
 
@@ -305,8 +308,12 @@ Command add_bench(CLI::App& app, Globals& g) {
             r.error = "exit " + std::to_string(code) + ": " + last;
           } else {
             std::ifstream rep(stem + ".report.json");
-            const nlohmann::json totals = nlohmann::json::parse(rep)["totals"];
+            const nlohmann::json report = nlohmann::json::parse(rep), &totals = report["totals"];
             r.ms = totals["ms"];
+            const nlohmann::json& last = report["iterations"].back();
+            r.repair = t == "fit" ? nlohmann::json{{"untangled", last.value("untangled", 0)}, {"held_back", last.value("held_back", 0)}}
+                                  : nlohmann::json{{"untangled", report.value("transfer_untangled", 0)},
+                                                   {"held_back", report.value("transfer_held_back", 0)}};
             if (t == "fit") {
               judge(r, read_mesh(stem + ".obj").positions());
             } else {
@@ -387,6 +394,7 @@ Command add_bench(CLI::App& app, Globals& g) {
                                      {"mean_mm", r.fit.mean * mm}, {"p95_mm", r.fit.p95 * mm},
                                      {"max_mm", r.fit.max * mm}, {"rms_mm", r.fit_rms * mm}}},
                             {"ms", r.ms}, {"wall_ms", r.wall_ms}, {"peak_mb", r.peak_mb}};
+      if (!r.repair.empty()) row["repair"] = r.repair;
       if (const auto it = planned.find(r.pipeline); it != planned.end()) {
         if (it->second.first != r.pipeline) row["pipeline_spec"] = it->second.first;  // a preset
         if (it->second.second != settings) row["settings"] = it->second.second;

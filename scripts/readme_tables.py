@@ -352,8 +352,46 @@ def shape(args):
     return table(["case", "T"] + [f"{n} (mm)" if n == "do-nothing" else f"`{n}` (mm)" for n in names], rows)
 
 
-TABLES = {"shape": shape, "means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
+def shape_means(args):
+    """Means over the clean targets of the fit's shape (all vertices, the narrow face) and of fit
+    all: doing nothing (from the first file), then one row per file, labelled by its options; a
+    file:MODE other than fit is the expression fit R1 of that transfer."""
+    benches = [Bench(a) for a in args]
+    clean = lambda rs: [r for r in rs if r["target"] == "clean"]
+    def row(label, rs):
+        return [label, f2(mean(r["fit"]["shape"]["all_mean_mm"] for r in rs)),
+                f2(mean(r["fit"]["shape"]["face_mean_mm"] for r in rs)), f2(mean(r["fit"]["mean_mm"] for r in rs))]
+    rows = [row("doing nothing (F)", clean(benches[0].nothing))]
+    for b in benches:
+        modes = sorted({r["mode"] for r in b.runs})
+        label = b.label() + ("" if modes == ["fit"] else ": the expression fit R1")
+        rows.append(row(f"`{b.name}`, {label}", clean(b.runs)))
+    return table(["R", "fit shape, all (mm)", "fit shape, face (mm)", "fit all (mm)"], rows)
+
+
+TABLES = {"shape": shape, "shape-means": shape_means, "means": means, "seed-cases": seed_cases, "variants": variants, "cases-compare": cases_compare,
           "transfer": transfer, "transfer-summary": transfer_summary, "phases": phases, "scaling": scaling, "sequences": sequences}
+
+
+SH_BLOCK = re.compile(r"^```sh\n(.*?)^```", re.S | re.M)
+
+
+def commands(text):
+    """The README's shell blocks that write into docs/: the commands that make its tables."""
+    return [b for b in SH_BLOCK.findall(text) if "docs/" in b]
+
+
+def check_sources(text):
+    """Every bench file a table reads or the prose cites is written (`-o docs/NAME`, or
+    JSON=docs/NAME.json) by a command the README shows; a loop variable ($s) stands for any value."""
+    outs = []
+    for block in commands(text):
+        for m in re.finditer(r"(?:-o |JSON=)(docs/[^\s;]+)", block):
+            stem = re.escape(m.group(1).removesuffix(".json"))
+            outs.append(re.compile(re.sub(r"\\\$\w+", ".+", stem) + r"(\.json)?$"))
+    used = [arg.partition(":")[0] for m in BLOCK.finditer(text) for arg in m.group("spec").split()[1:]]
+    used += re.findall(r"docs/bench_[\w.-]+?\.(?:json|md)\b", text)  # the prose's figures too
+    return sorted({p for p in used if not any(o.match(p.removesuffix(".md")) for o in outs)})
 
 
 def render(text):
@@ -372,9 +410,18 @@ def main():
     parser = argparse.ArgumentParser(description="Writes the README's tables from docs/*.json.")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 with a diff if it differs")
     parser.add_argument("--readme", type=Path, default=README, help="the file to render (default: README.md)")
+    parser.add_argument("--commands", action="store_true",
+                        help="print the README's commands that write docs/ (scripts/readme_regen.sh runs them)")
     opt = parser.parse_args()
     check, readme = opt.check, opt.readme
     old = readme.read_text()
+    if opt.commands:
+        print("\n".join(commands(old)))
+        return 0
+    missing = check_sources(old)
+    if missing:
+        print(f"{readme}: no command shown writes {', '.join(missing)} (a ```sh block with -o docs/NAME)", file=sys.stderr)
+        return 1
     new = render(old)
     if not check:
         if new != old:
