@@ -85,11 +85,9 @@ class Laplacian final : public Deformation {
     // The identity puts every diagonal entry into the pattern, so changing constraint sets
     // change values only and the symbolic analysis stays valid.
     const SpMat LtL = SpMat(L.transpose() * L) + 0.0 * I;
-    // The two systems share a pattern; their analyses (orderings) run side by side.
-    std::future<void> warm;
-    if (hold_) warm = std::async(std::launch::async, [&] { warm_.analyse(LtL); });
+    // The two systems share a pattern, and so one analysis (the ordering is most of its cost).
     system_.analyse(LtL);
-    if (warm.valid()) warm.get();
+    if (hold_) warm_.analyse_like(system_, LtL);
     warm_result_.resize(0, 3);
   }
 

@@ -1,12 +1,14 @@
 #pragma once
 // The system of a quadratic deformation with soft constraints: a fixed sparse symmetric matrix
 // A (the energy's) plus a diagonal that changes with every constraint set. The pattern is
-// analysed once; each factorisation writes A's diagonal plus the new one into the values and
-// refactors those only (CHOLMOD, supernodal).
+// analysed once (and two systems of one pattern share that analysis: analyse_like); each
+// factorisation writes A's diagonal plus the new one into the values and refactors those only
+// (CHOLMOD, supernodal, called directly: Eigen's wrapper cannot share a symbolic factor).
 #include <omp.h>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -44,9 +46,87 @@ class ShiftedCholesky {
  public:
   using SpMat = Eigen::SparseMatrix<double>;
 
+  ShiftedCholesky() {
+    cholmod_start(&common_);
+    common_.final_asis = 1;  // as Eigen's CholmodSupernodalLLT
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+  }
+  ~ShiftedCholesky() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  ShiftedCholesky(const ShiftedCholesky&) = delete;
+  ShiftedCholesky& operator=(const ShiftedCholesky&) = delete;
+
   // A: n x n, symmetric positive semi-definite, every diagonal entry in its pattern (add 0 * I
-  // where one may be missing).
-  void analyse(SpMat A) {
+  // where one may be missing). The fill-reducing ordering is CHOLMOD's own choice (AMD, and
+  // METIS where AMD's fill is poor), or `ordering` (a permutation of 0..n-1) when given.
+  void analyse(SpMat A, const std::vector<int>* ordering = nullptr) {
+    set_matrix(std::move(A));
+    const SerialOpenMP serial;
+    cholmod_sparse view = Eigen::viewAsCholmod(std::as_const(A_).selfadjointView<Eigen::Lower>());
+    if (ordering) {
+      if (static_cast<Eigen::Index>(ordering->size()) != A_.rows())
+        throw std::logic_error("ShiftedCholesky: the ordering must have one entry per row");
+      common_.nmethods = 1;
+      common_.method[0].ordering = CHOLMOD_GIVEN;
+      factor_ = cholmod_analyze_p(&view, const_cast<int*>(ordering->data()), nullptr, 0, &common_);
+    } else {
+      factor_ = cholmod_analyze(&view, &common_);
+    }
+    if (!factor_) throw std::runtime_error("ShiftedCholesky: CHOLMOD's analysis failed (out of memory?)");
+  }
+
+  // The analysis of `other` (which must not be factored yet), for a matrix of the same pattern:
+  // the symbolic factor is copied, not computed again (the ordering is most of a large
+  // analysis' cost). A: as for analyse, with other's pattern.
+  void analyse_like(const ShiftedCholesky& other, SpMat A) {
+    if (!other.factor_ || other.factored_ || other.factor_->xtype != CHOLMOD_PATTERN)
+      throw std::logic_error("ShiftedCholesky::analyse_like: the other must be analysed and not factored");
+    set_matrix(std::move(A));
+    if (A_.rows() != other.A_.rows() || A_.nonZeros() != other.A_.nonZeros() ||
+        !std::equal(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.outerSize() + 1, other.A_.outerIndexPtr()) ||
+        !std::equal(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros(), other.A_.innerIndexPtr()))
+      throw std::logic_error("ShiftedCholesky::analyse_like: the patterns differ");
+    factor_ = cholmod_copy_factor(other.factor_, &common_);
+    if (!factor_) throw std::runtime_error("ShiftedCholesky: copying CHOLMOD's analysis failed (out of memory?)");
+  }
+
+  // Factors A + diag(shift) (#n). `who` names the strategy in the error.
+  // The same shift as the last factorisation is not factored again: a formulation whose
+  // weights stay fixed (see `laplacian`'s unmatched=hold) pays one factorisation per run.
+  void factorize(const Eigen::VectorXd& shift, const std::string& who) {
+    if (!factor_) throw std::logic_error("ShiftedCholesky: factorize before analyse");
+    if (factored_ && shift.size() == last_shift_.size() && shift == last_shift_) return;
+    factored_ = false;
+    for (int i = 0; i < static_cast<int>(diag_idx_.size()); ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + shift[i];
+    const SerialOpenMP serial;
+    cholmod_sparse view = Eigen::viewAsCholmod(std::as_const(A_).selfadjointView<Eigen::Lower>());
+    double beta[2] = {0.0, 0.0};
+    cholmod_factorize_p(&view, beta, nullptr, 0, factor_, &common_);
+    if (factor_->minor != factor_->n)
+      throw std::runtime_error(who + ": the system is singular (raise 'stay' or add constraints)");
+    last_shift_ = shift;
+    factored_ = true;
+  }
+
+  // (A + diag(shift))^-1 rhs, for the last factorisation; rhs is n by any.
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const {
+    if (!factored_) throw std::logic_error("ShiftedCholesky: solve before factorize");
+    const SerialOpenMP serial;
+    Eigen::MatrixXd b = rhs;
+    cholmod_dense view = Eigen::viewAsCholmod(b);
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, factor_, &view, &common_);
+    if (!x) throw std::runtime_error("ShiftedCholesky: CHOLMOD's solve failed (out of memory?)");
+    Eigen::MatrixXd out = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), rhs.rows(), rhs.cols());
+    cholmod_free_dense(&x, &common_);
+    return out;
+  }
+
+ private:
+  void set_matrix(SpMat A) {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    factored_ = false;
     A_ = std::move(A);
     A_.makeCompressed();
     const int n = static_cast<int>(A_.rows());
@@ -59,39 +139,15 @@ class ShiftedCholesky {
       if (diag_idx_[i] < 0) throw std::logic_error("ShiftedCholesky: a diagonal entry is missing from the pattern");
       base_diag_[i] = A_.valuePtr()[diag_idx_[i]];
     }
-    const SerialOpenMP serial;
-    solver_.analyzePattern(A_);
-    factored_ = false;
   }
 
-  // Factors A + diag(shift) (#n). `who` names the strategy in the error.
-  // The same shift as the last factorisation is not factored again: a formulation whose
-  // weights stay fixed (see `laplacian`'s unmatched=hold) pays one factorisation per run.
-  void factorize(const Eigen::VectorXd& shift, const std::string& who) {
-    if (factored_ && shift.size() == last_shift_.size() && shift == last_shift_) return;
-    factored_ = false;
-    for (int i = 0; i < static_cast<int>(diag_idx_.size()); ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + shift[i];
-    const SerialOpenMP serial;
-    solver_.factorize(A_);
-    if (solver_.info() != Eigen::Success)
-      throw std::runtime_error(who + ": the system is singular (raise 'stay' or add constraints)");
-    last_shift_ = shift;
-    factored_ = true;
-  }
-
-  // (A + diag(shift))^-1 rhs, for the last factorisation; rhs is n by any.
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const {
-    const SerialOpenMP serial;
-    return solver_.solve(rhs);
-  }
-
- private:
   SpMat A_;
   Eigen::VectorXd base_diag_;
   std::vector<int> diag_idx_;  // where each diagonal entry sits in A_'s values
-  Eigen::VectorXd last_shift_;  // the shift of the factorisation in solver_, if factored_
+  Eigen::VectorXd last_shift_;  // the shift of the factorisation in factor_, if factored_
   bool factored_ = false;
-  Eigen::CholmodSupernodalLLT<SpMat> solver_;
+  mutable cholmod_common common_;  // CHOLMOD's workspace and settings, one per system (solve writes it)
+  cholmod_factor* factor_ = nullptr;
 };
 
 }  // namespace mimic
