@@ -91,11 +91,14 @@ Command add_sequence(CLI::App& app, Globals& g) {
                   "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--flow-spacing", st->seq.flow_spacing,
-                  "follow the skin's motion along itself from the depth: nodes this many mean edges apart (0: off)")
+                  "follow the skin's motion along itself from the depth: nodes this many mean edges apart (0: off); the slide is low-passed over as many edges")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--flow-prior", st->seq.flow_prior, "each flow node's pull toward the fit's motion")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--flow-rounds", st->seq.flow_rounds, "point-to-plane rounds of the flow a frame")
+      ->check(kPositive)->capture_default_str();
+  cmd->add_option("--flow-cutoff", st->seq.flow_cutoff,
+                  "cut-off of the zero-phase low-pass on the flow's slide over time, Hz (its own: the flow is noisier than the fit)")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
       ->capture_default_str();

@@ -569,6 +569,12 @@ TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with
   const GlbAnimation glb = read_glb_animation(dir + "/out/A.glb");
   CHECK(glb.fps == 30.0);
   REQUIRE(glb.frames.size() == n);
+  // The depth flow runs by default, with its own low-pass over time, and looks further ahead
+  // than the fit's (12 frames at 2 Hz against 6 at 4 Hz).
+  const nlohmann::json flow = nlohmann::json::parse(test::read_file(dir + "/out/sequence.json"))["per_frame"];
+  CHECK(flow["flow"]["nodes"].get<int>() > 100);
+  CHECK(flow["flow"]["cutoff_hz"].get<double>() == 2.0);
+  CHECK(flow["low_pass"]["look_ahead_frames"].get<int>() == 12);
   const Mesh F = read_mesh(root + "/A_neutral.obj");
   const auto own = self_intersecting_pairs(F.faces(), F.positions());
   const std::set<std::pair<int, int>> allowed(own.begin(), own.end());

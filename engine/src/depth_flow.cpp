@@ -77,17 +77,30 @@ Points DepthFlow::correction(const Points& R1, const Points& normals, const Targ
   const PointIndex& index = T.index();
   std::vector<Eigen::Matrix3d> A(K);
   std::vector<Vec3> b(K);
+  const int S = static_cast<int>(samples_.rows());
+  std::vector<double> residual(S);
+  std::vector<char> found(S);
   for (int round = 0; round < opt_.rounds; ++round) {
-    for (int k = 0; k < K; ++k) A[k].setZero(), b[k].setZero();
-    for (int i = 0; i < samples_.rows(); ++i) {
+    // Each sample's nearest point in the frame, in parallel; then the sums, in order (the same
+    // result on any number of threads).
+#pragma omp parallel for schedule(static) if (S > 1024)
+    for (int i = 0; i < S; ++i) {
       const int s0 = at_samples_.start[i], s1 = at_samples_.start[i + 1];
+      found[i] = 0;
       if (s0 == s1) continue;
       Vec3 x = samples_.row(i).transpose();
       for (int e = s0; e < s1; ++e) x += at_samples_.w[e] * t[at_samples_.node[e]];
       const int q = index.nearest(x, reach_);
       if (q < 0) continue;
+      found[i] = 1;
+      residual[i] = sample_normals_.row(i).dot(T.points.row(q) - x.transpose());
+    }
+    for (int k = 0; k < K; ++k) A[k].setZero(), b[k].setZero();
+    for (int i = 0; i < S; ++i) {
+      if (!found[i]) continue;
+      const int s0 = at_samples_.start[i], s1 = at_samples_.start[i + 1];
       const Vec3 n = sample_normals_.row(i).transpose();
-      const double r = n.dot(T.points.row(q).transpose() - x);
+      const double r = residual[i];
       const Eigen::Matrix3d nn = n * n.transpose();
       for (int e = s0; e < s1; ++e) {
         const int k = at_samples_.node[e];
@@ -102,6 +115,7 @@ Points DepthFlow::correction(const Points& R1, const Points& normals, const Targ
       t[k] += M.ldlt().solve(b[k] - lambda * (t[k] - t0[k]));
     }
   }
+#pragma omp parallel for schedule(static)
   for (int v = 0; v < R1.rows(); ++v) {
     Vec3 c = Vec3::Zero();
     for (int e = at_vertices_.start[v]; e < at_vertices_.start[v + 1]; ++e)

@@ -162,6 +162,11 @@ struct SequenceTracker::Posed {
   Similarity pose;  // camera -> F
 };
 
+struct SequenceTracker::Offsets {
+  Points fit;    // the transferred fit's offsets from F
+  Points slide;  // the flow's slide, low-passed over its node spacing (empty with the flow off)
+};
+
 struct SequenceTracker::State {
   Inputs neutral;  // F, the neutral view T0 and its base points, in F's frame
   Points R0, R1;   // the neutral fit; the last frame's fit
@@ -188,9 +193,10 @@ struct SequenceTracker::State {
   std::vector<int> rest_frames;   // the frames around the neutral one found at rest
   std::map<int, Similarity> rest_pose;  // their poses, found once
   std::vector<double> taps;       // the low-pass over time, 2m + 1
-  // The fitted frames the low-pass still needs (from frame `first` on): each one's result as
+  std::vector<double> flow_taps;  // the flow's, at its own cut-off (empty with the flow off)
+  // The fitted frames the low-passes still need (from frame `first` on): each one's result as
   // offsets from F, before the guard, and its report.
-  std::deque<Points> offsets;
+  std::deque<Offsets> offsets;
   std::deque<FrameReport> reports;
   int first = 0;
   BasePoints ref_side;            // F's base points, with no target side
@@ -198,6 +204,8 @@ struct SequenceTracker::State {
   std::vector<double> heights;    // per vertex of R0, its height above the neutral view
   DepthFlow flow;                 // the skin's motion along itself, B's neutral view to a frame
   Points R0_normals;              // R0's vertex normals: the flow corrects only across them
+  LowPass flow_low_pass;          // over F, at the flow's node spacing
+  Points last_out;                // the last frame track() returned: no crossing F does not have
   double ms_neutral = 0;
 };
 
@@ -219,6 +227,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   if (!(opt_.fps > 0)) throw InputError("--fps must be positive");
   if (opt_.iterations < 1) throw InputError("--frame-iterations must be at least 1");
   if (!(opt_.rest_seconds >= 0)) throw InputError("--rest-seconds must be 0 or more");
+  if (!(opt_.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
   JobOptions nj = opt_.job;
   if (nj.has_neutral()) {
     nj = nj.neutral_view();
@@ -257,6 +266,8 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
     s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F), fo);
     s.R0_normals.resize(F.n_vertices(), 3);
     for (int v = 0; v < F.n_vertices(); ++v) s.R0_normals.row(v) = s.rest.normal(v).transpose();
+    s.flow_low_pass = LowPass(F, opt_.flow_spacing);
+    s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   }
   const Points& P = s.P0 = F.positions();
   s.allowed = self_intersecting_pairs(F.faces(), P);
@@ -267,6 +278,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.ref_side.target.setConstant(std::numeric_limits<double>::quiet_NaN());
   s.last_seen = Points::Constant(s.ref_side.size(), 3, std::numeric_limits<double>::quiet_NaN());
   s.taps = low_pass_taps(opt_.cutoff, opt_.fps);
+  s.last_out = P;
   s.base_shift = Points::Zero(s.ref_side.size(), 3);
   rest_base_points();
   s.ms_neutral = ms_since(t0);
@@ -306,41 +318,59 @@ void SequenceTracker::rest_base_points() {
 
 const std::vector<int>& SequenceTracker::rest_frames() const { return s_->rest_frames; }
 
-int SequenceTracker::look_ahead() const { return static_cast<int>(s_->taps.size() / 2); }
+int SequenceTracker::look_ahead() const { return static_cast<int>(std::max(s_->taps.size(), s_->flow_taps.size()) / 2); }
 
 Points SequenceTracker::track(int i, FrameReport& r) {
   State& s = *s_;
   if (i != s.next) throw std::logic_error("SequenceTracker::track: frames must come in order");
   ++s.next;
-  const int m = look_ahead(), n = frames();
-  while (s.fitted < n && s.fitted <= i + m) {
+  const int M = look_ahead(), n = frames();
+  while (s.fitted < n && s.fitted <= i + M) {
     s.reports.emplace_back();
     s.offsets.push_back(fit_frame(s.fitted, s.reports.back()));
     ++s.fitted;
   }
   const Mesh& F = s.neutral.F;
   const auto t0 = Clock::now();
-  // Past the first and the last frame, the low-pass sees them repeated.
+  // Past the first and the last frame, the low-passes see them repeated.
   Points out = s.P0;
-  for (int k = -m; k <= m; ++k)
-    out += s.taps[m + k] * s.offsets[std::clamp(i + k, 0, n - 1) - s.first];
+  const auto at = [&](int k) -> const Offsets& { return s.offsets[std::clamp(i + k, 0, n - 1) - s.first]; };
+  const int m = static_cast<int>(s.taps.size() / 2), mf = static_cast<int>(s.flow_taps.size() / 2);
+  for (int k = -m; k <= m; ++k) out += s.taps[m + k] * at(k).fit;
+  for (int k = -mf; k <= mf && !s.flow_taps.empty(); ++k) out += s.flow_taps[mf + k] * at(k).slide;
   r = s.reports[i - s.first];
-  while (s.first < i + 1 - m) s.offsets.pop_front(), s.reports.pop_front(), ++s.first;
+  while (s.first < i + 1 - M) s.offsets.pop_front(), s.reports.pop_front(), ++s.first;
   // After the low-pass, and on the float32 values A.glb stores, so that what the guard lets
   // through is what is written. What guard_toward holds back is checked once more.
   const auto stored = [](const Points& x) -> Points { return x.cast<float>().cast<double>(); };
   out = stored(out);
-  for (int pass = 0; pass < 3 && opt_.job.schedule.guard; ++pass) {
+  bool clean = !opt_.job.schedule.guard;
+  for (int pass = 0; pass < 3 && !clean; ++pass) {
     int moved = 0, left = 0, held = 0;
     Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true);
     r.untangled += moved;
     if (left == 0) {
       out = std::move(x);
+      clean = true;
       break;
     }
     out = stored(guard_toward(F, s.P0, x, 0, false, &held));
     r.held_back += held;
   }
+  if (!clean) {
+    // Three passes left a crossing (guard_toward's step is free of them in double precision;
+    // the float32 values may not be): count what is left, and if any, step from the last
+    // frame's result, which had none, as far toward this one as stays free of them.
+    int left = 0, held = 0;
+    untangle(F, out, 0, nullptr, &left, &s.allowed, true);
+    if (left > 0) {
+      out = stored(guard_toward(F, s.last_out, out, 0, false, &held));
+      untangle(F, out, 0, nullptr, &left, &s.allowed, true);
+      if (left > 0) out = s.last_out, held = F.n_vertices();
+      r.held_back += held;
+    }
+  }
+  s.last_out = out;
   r.ms_transfer += ms_since(t0);
   return out;
 }
@@ -404,7 +434,7 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
   return f;
 }
 
-Points SequenceTracker::fit_frame(int i, FrameReport& r) {
+SequenceTracker::Offsets SequenceTracker::fit_frame(int i, FrameReport& r) {
   State& s = *s_;
   const Mesh& F = s.neutral.F;
   r = FrameReport{};
@@ -443,11 +473,14 @@ Points SequenceTracker::fit_frame(int i, FrameReport& r) {
 
   // ---- R0 -> R1 onto F, R1 slid along the skin as the depth shows B's neutral surface moved ----
   t0 = Clock::now();
-  Points out = s.flow.empty() ? s.transfer->apply(F, s.R0, s.R1)
-                              : s.transfer->apply(F, s.R0, s.R1 + s.flow.correction(s.R1, s.R0_normals, T));
-  if (!out.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
+  // The slide is an offset on R0's vertices, added to F as it is (as displacement adds R1 - R0).
+  Offsets out;
+  out.fit = s.transfer->apply(F, s.R0, s.R1);
+  if (!out.fit.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
+  out.fit -= s.P0;
+  if (!s.flow.empty()) out.slide = s.flow_low_pass.apply(s.flow.correction(s.R1, s.R0_normals, T));
   r.ms_transfer = ms_since(t0);
-  return out - s.P0;
+  return out;
 }
 
 std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tracker,
@@ -463,6 +496,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
                     {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}},
                     {"flow", {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
+                              {"cutoff_hz", opt.flow_cutoff},
                               {"nodes", tracker.flow_nodes()}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},

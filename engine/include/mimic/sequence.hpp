@@ -2,8 +2,8 @@
 // Depth videos: B performs in front of a depth camera, and A's mesh performs the same, frame
 // by frame. What does not change is computed once (F's factorisations, the neutral fit R0, the
 // neutral view's kd-tree); each frame's head pose starts from its own base points, its fit
-// from the previous frame's, and the result is low-passed over time with a few frames of
-// look-ahead.
+// from the previous frame's, the depth flow adds the skin's slide, and the result is
+// low-passed over time with a few frames of look-ahead.
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,8 +40,8 @@ inline constexpr const char* kSequencePipeline =
 // still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
 // measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
 // less jitter with both (README, "A performance"). The low-pass also blurs the expression
-// itself (the shared video's truth through it: 0.45 mm off at 6 edges, 0.81 at 10); with the
-// depth flow on, 8 edges measured better (README).
+// itself (the shared video's truth through it: 0.45 mm off at 6 edges, 0.81 at 10). The depth
+// flow's slide does not go through it (SequenceOptions::flow_spacing).
 inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
 
 struct SequenceOptions {
@@ -74,10 +74,14 @@ struct SequenceOptions {
   // edges apart (0: off), their prior toward the fit's motion, point-to-plane rounds a frame.
   // Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm across, the size of the
   // chin or a brow; a weak prior lets the depth decide wherever the patch is curved at all.
-  // Off by default until a frame it leaves with a new self-intersection (clean base points on
-  // the shared video) is understood (README, "A performance").
-  double flow_spacing = 0;
+  // The flow's slide is its own stream of offsets (README, "A performance"): low-passed over
+  // its node spacing rather than the transfer's 10 edges (the nodes already set its scale),
+  // and over time at `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred
+  // of the frame's noisy points, and in a direction where its patch is nearly flat the depth
+  // noise comes through amplified, fresh in every frame.
+  double flow_spacing = 4;
   double flow_prior = 0.005;
+  double flow_cutoff = 2.0;
   int flow_rounds = 6;
 };
 
@@ -108,14 +112,16 @@ class SequenceTracker {
   // frame i is final once the low-pass's look-ahead has been fitted, so this reads and fits
   // frames up to i + m first (a report's ms are its own frame's, whenever they were spent).
   Points track(int i, FrameReport& report);
-  int look_ahead() const;  // m, frames
+  int look_ahead() const;  // frames: the longer of the two low-passes' m
   // The frames next to the neutral one that show B at rest, whose base points were averaged
   // with the neutral's (ascending; empty with a separate neutral image).
   const std::vector<int>& rest_frames() const;
 
  private:
-  // Frame i's fit and transfer: its offsets from F, before the low-pass and the guard.
-  Points fit_frame(int i, FrameReport& report);
+  // Frame i's fit and transfer: its offsets from F, before the low-pass and the guard; and
+  // the flow's slide (empty with the flow off).
+  struct Offsets;
+  Offsets fit_frame(int i, FrameReport& report);
   struct Posed;
   Posed pose_frame(int i, int icp_rounds, FrameReport& report);  // read, and aligned onto the neutral view
   void rest_base_points();
