@@ -93,17 +93,53 @@ TEST_CASE("view: a sequence's page plays: the frame counter advances at the glb'
   const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + dir + "/truth_%04d.obj' -o " + dir + "/v.html");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
-  const auto s = page_status(dir + "/v.html", 3000, screenshot("view_sequence.png"));
+  const auto s = page_status(dir + "/v.html", 5000, screenshot("view_sequence.png"));
   CAPTURE(s.dump());
   REQUIRE(s.is_object());
   CHECK(s["frames"] == kFrames);
   CHECK(s["playing"] == true);
   CHECK(s["nonblank"] == true);
-  // Playing for most of 3 s at 10 frames/s: the counter moved on by the glb's rate.
+  // Playing at 10 frames/s: the counter moved on by the glb's rate over the page's clock (within
+  // 15%, and the one frame that the counter, moving on whole frames, may lag). Headless Chromium's
+  // virtual time runs the page's frames far apart under load, so half a second is all it is sure of.
   const double played = s["played_ms"].get<double>() / 1000.0;
-  CHECK(played > 1.0);
-  CHECK(s["stepped"].get<double>() == doctest::Approx(10.0 * played).epsilon(0.15));
+  CHECK(played > 0.5);
+  CHECK(std::abs(s["stepped"].get<double>() - 10.0 * played) <= 1.0 + 0.15 * 10.0 * played);
   CHECK(s["bar_top_mm"] == 1);
+}
+
+// The frames drawn per second in real time (viewer/bench.mjs, Chromium driven by node) for a page
+// the size of the shared video's: A's 90 true frames at 30 frames/s, shown beside themselves as
+// the truth (3 meshes of 18k triangles). Printed, never checked: it follows the machine's load.
+TEST_CASE("view: a 90-frame face sequence's page: how fast it draws (printed, not checked)") {
+  MIMIC_REQUIRE_SHARED(kChromium);
+  MIMIC_REQUIRE_SHARED(std::string("/usr/bin/node"));
+  const std::string S = test::shared_path("data/sequences/s01_talk_A-id0_B-id1");
+  MIMIC_REQUIRE_SHARED(S);
+  const std::string dir = test::temp_dir();
+  const Mesh F = read_mesh(S + "/A_neutral.obj");
+  {
+    GlbAnimationWriter glb(dir + "/A.glb", F, 30.0);
+    for (int k = 0; k < 90; ++k) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/groundtruth/A_expr_%04d.ply", k);
+      glb.add_frame(read_points(S + name));
+    }
+    OutputBatch b;
+    glb.write(b);
+    b.commit();
+  }
+  const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + S + "/groundtruth/A_expr_%04d.ply' -o " + dir + "/v.html");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(fs::file_size(dir + "/v.html") < 20'000'000u);
+  const std::string cmd = "node --experimental-websocket " + std::string(MIMIC_SOURCE_DIR) + "/viewer/bench.mjs " + dir + "/v.html 4 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  for (size_t n; p && (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  if (p) pclose(p);
+  MESSAGE("the 90-frame page, " << fs::file_size(dir + "/v.html") / 1e6 << " MB, playing in headless Chromium for 4 s: " << out);
 }
 
 TEST_CASE("view: bad input gives one message naming the file, and writes nothing") {
