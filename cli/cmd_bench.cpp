@@ -256,6 +256,11 @@ Command add_bench(CLI::App& app, Globals& g) {
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();
+        if (!baselines[name].contains("truth")) {  // what A's own expression does to F's triangles
+          const Evaluation truth = evaluate(in.F, A_truth.positions(), A_truth.positions(), &F, nullptr, 1.0 / mm);
+          baselines[name]["truth"] = {{"flipped_triangles", truth.flipped},
+                                      {"self_intersections_introduced", truth.self_intersections_introduced}};
+        }
         const std::vector<int> face = face_subset(st->face_vertices, B_truth.n_vertices(), "--face-vertices");
         const ShapeError nothing_shape = shape_error(F, B_truth.positions(), face);
         // R against A's truth; the fit (R itself unless given) against B's, with its RMS to T as

@@ -174,7 +174,13 @@ Command add_transfer(CLI::App& app, Globals& g) {
                        "with a neutral target: rounds of point-to-plane ICP aligning the expression view onto it (0: base points only)")
            ->check(kNonNegative)
            ->capture_default_str(),
-       "it aligns the expression view onto the neutral one"}};
+       "it aligns the expression view onto the neutral one"},
+      {cmd->add_option("--untangle-rounds", st->job.untangle_rounds,
+                       "with a neutral target: rounds of moving the transferred result's crossing parts together before "
+                       "the guard holds back what still crosses (0: hold back only)")
+           ->check(kNonNegative)
+           ->capture_default_str(),
+       "it repairs the transfer of the change onto F"}};
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection), and the last one as a PNG too");
   add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);

@@ -279,6 +279,24 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
   CAPTURE(ev.dump());
   CHECK(ev["self_intersections_introduced"].get<int>() == 0);
   CHECK(ev["moving_mean_mm"].get<double>() < 0.6 * base["do_nothing_active"]["mean"].get<double>());
+
+  // Held back only (--untangle-rounds 0), the guard keeps the crossing lips at F and tears the
+  // mouth open: more vertices held back, and a worse mouth (README, "Contacts, then the guard").
+  const std::string torn = dir + "/torn.obj";
+  const auto t = run_mimic(transfer_args(c, torn, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
+                           " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
+                           "/B_landmarks_neutral.txt --pull plane --untangle-rounds 0 --pipeline "
+                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
+  CAPTURE(t.out);
+  REQUIRE(t.code == 0);
+  const auto trep = nlohmann::json::parse(read_file(dir + "/torn.report.json"));
+  CHECK(trep["transfer_untangled"].get<int>() == 0);
+  CHECK(trep["transfer_held_back"].get<int>() > rep["transfer_untangled"].get<int>());
+  REQUIRE(run_mimic("eval --result " + torn + " --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
+                    "/A_neutral.obj --json " + torn + ".eval.json").code == 0);
+  const auto tev = nlohmann::json::parse(read_file(torn + ".eval.json"));
+  CHECK(tev["self_intersections_introduced"].get<int>() == 0);
+  CHECK(tev["moving_mean_mm"].get<double>() > ev["moving_mean_mm"].get<double>() + 0.3);
 }
 
 TEST_CASE("faces: aligning on the nose and eye corners puts B's head nearer its true pose than all base points") {

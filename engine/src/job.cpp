@@ -251,8 +251,8 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     // step from F, and holding back only the crossing triangles keeps the rest of the expression.
     if (opt.schedule.guard) {
       int left = 0;
-      r.positions = untangle(in.F, r.positions, 100, &r.transfer_untangled, &left);
-      if (left > 0) r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
+      r.positions = untangle(in.F, r.positions, opt.untangle_rounds, &r.transfer_untangled, &left);
+      if (left > 0 || opt.untangle_rounds == 0) r.positions = guard_toward(in.F, in.F.positions(), r.positions, 0, false, &r.transfer_held_back);
     }
     r.ms_transfer = ms_since(t1);
   }

@@ -58,6 +58,9 @@ struct JobOptions {
   StrategySpec transfer{"displacement", {}};
   bool track = true;  // the expression fit deforms R0, its start and rest shape (else F)
   int neutral_icp = 30;  // rounds of ICP aligning the expression view onto the neutral (0: base points only)
+  // Rounds of untangle on the transferred result before the guard holds back, toward F, what
+  // still crosses (0: hold back only, which tears touching lips apart; README "Contacts").
+  int untangle_rounds = 100;
 
   bool has_neutral() const { return !target_neutral.empty(); }
   // These options with the neutral target in the target's place.
