@@ -136,7 +136,7 @@ function normalsOf(p) {
   }
   return n;
 }
-// What each frame needs, made the first time it is shown and kept: positions and normals for the
+// What each frame needs, made once and kept: positions and normals for the
 // result and the truth, and the result's colours for each colour mode.
 const cache = new Map();
 function cached(key, make) {
@@ -293,6 +293,12 @@ function drawCursor() {
 }
 drawPlot();
 drawBar();
+// Every frame's normals and colours made now, at the page's opening (half a second for the
+// 90-frame video), so that playing does no more than copy them.
+for (let k = 0; k < N; ++k) {
+  normalsOfResult(k), coloursOf(k);
+  if (truths) normalsOfTruth(k);
+}
 
 // ---- controls ---------------------------------------------------------------------------
 const scrub = document.getElementById("scrub");
