@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <stdexcept>
 
 #include "mimic/error.hpp"
@@ -29,6 +31,133 @@ void update_crossings(std::vector<std::pair<int, int>>& crossing, const std::vec
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
 }
 
+// The broad phase of a run of rounds in which few triangles move at a time (the guard's and
+// untangle's rounds after the first): each round's cost grows with the triangles that moved, not
+// with the mesh, where refitting a tree over every triangle costs the mesh's size every round.
+// A hierarchy over every triangle's box on the shape it starts from stays as built; a triangle
+// that moves leaves it for a second hierarchy, over the moved triangles alone, rebuilt after each
+// move. Same pairs as TriangleTree::pairs_involving.
+class MovingTriangles {
+ public:
+  MovingTriangles(const Triangles& faces, const Points& X) : faces_(faces) {
+    const int nf = static_cast<int>(faces.rows());
+    lo_.resize(nf);
+    hi_.resize(nf);
+    std::vector<int> all(nf);
+    for (int f = 0; f < nf; ++f) set_box(X, f), all[f] = f;
+    still_.build(all, *this);
+    moved_mark_.assign(nf, 0);
+    stamp_.assign(nf, -1);
+  }
+
+  // The triangles in `changed` now have their corners in X.
+  void move(const Points& X, const std::vector<int>& changed) {
+    for (int f : changed) {
+      set_box(X, f);
+      if (!moved_mark_[f]) moved_mark_[f] = 1, moved_.push_back(f);
+    }
+    if (!changed.empty()) moving_.build(moved_, *this);
+  }
+
+  // X's crossing pairs (i, j), i < j, sorted, with at least one triangle in `changed` (which
+  // must have been moved to X); no repeats in `changed`.
+  std::vector<std::pair<int, int>> pairs_involving(const Points& X, const std::vector<int>& changed) {
+    ++query_;
+    for (int f : changed) stamp_[f] = query_;  // a pair within `changed` is tested once, from its smaller id
+    std::vector<std::pair<int, int>> out;
+    for (int f : changed) {
+      auto test = [&](int g) {
+        if (g == f || (stamp_[g] == query_ && g < f) || !overlap(f, g)) return;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            if (faces_(f, i) == faces_(g, j)) return;
+        auto c = [&](int t, int k) { return Vec3(X.row(faces_(t, k)).transpose()); };
+        if (triangles_intersect(c(f, 0), c(f, 1), c(f, 2), c(g, 0), c(g, 1), c(g, 2)))
+          out.emplace_back(std::min(f, g), std::max(f, g));
+      };
+      still_.visit(lo_[f], hi_[f], [&](int g) { if (!moved_mark_[g]) test(g); });  // its box there is stale
+      moving_.visit(lo_[f], hi_[f], test);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  void set_box(const Points& X, int f) {
+    Vec3 lo = X.row(faces_(f, 0)).transpose(), hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      const Vec3 p = X.row(faces_(f, k)).transpose();
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    lo_[f] = lo, hi_[f] = hi;
+  }
+  bool overlap(int f, int g) const {
+    return (lo_[f].array() <= hi_[g].array()).all() && (lo_[g].array() <= hi_[f].array()).all();
+  }
+
+  // A bounding-volume hierarchy over some triangles' boxes (as TriangleTree's, median splits
+  // along the widest axis of the centres), built once for them and never refitted.
+  struct Boxes {
+    struct Node {
+      Vec3 lo, hi;
+      int left = -1, right = -1, first = 0, count = 0;  // children (-1: a leaf); members order[first, +count)
+    };
+    std::vector<Node> nodes;
+    std::vector<int> order;
+    void build(const std::vector<int>& ids, const MovingTriangles& t) {
+      order = ids;
+      nodes.clear();
+      if (!order.empty()) grow(0, static_cast<int>(order.size()), t);
+    }
+    int grow(int begin, int end, const MovingTriangles& t) {
+      const int id = static_cast<int>(nodes.size());
+      nodes.emplace_back();
+      Vec3 lo = t.lo_[order[begin]], hi = t.hi_[order[begin]], clo = lo + hi, chi = clo;
+      for (int i = begin + 1; i < end; ++i) {
+        const int f = order[i];
+        lo = lo.cwiseMin(t.lo_[f]), hi = hi.cwiseMax(t.hi_[f]);
+        const Vec3 c = t.lo_[f] + t.hi_[f];
+        clo = clo.cwiseMin(c), chi = chi.cwiseMax(c);
+      }
+      nodes[id].lo = lo, nodes[id].hi = hi, nodes[id].first = begin, nodes[id].count = end - begin;
+      if (end - begin <= 4) return id;
+      int axis;
+      (chi - clo).maxCoeff(&axis);
+      const int mid = begin + (end - begin) / 2;
+      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
+        return t.lo_[x][axis] + t.hi_[x][axis] < t.lo_[y][axis] + t.hi_[y][axis];
+      });
+      const int left = grow(begin, mid, t), right = grow(mid, end, t);
+      nodes[id].left = left, nodes[id].right = right;
+      return id;
+    }
+    // fn(g) for every member g whose box (at build time) overlaps [lo, hi].
+    template <class Fn>
+    void visit(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
+      if (nodes.empty()) return;
+      int stack[128], top = 0;
+      stack[top++] = 0;
+      while (top > 0) {
+        const Node& nd = nodes[stack[--top]];
+        if (!((lo.array() <= nd.hi.array()).all() && (nd.lo.array() <= hi.array()).all())) continue;
+        if (nd.left < 0) {
+          for (int i = nd.first; i < nd.first + nd.count; ++i) fn(order[i]);
+        } else {
+          stack[top++] = nd.left, stack[top++] = nd.right;
+        }
+      }
+    }
+  };
+
+  const Triangles& faces_;
+  std::vector<Vec3> lo_, hi_;  // each triangle's box now
+  std::vector<char> moved_mark_;  // whether it moved since the start (then it is in moving_, not still_)
+  std::vector<int> moved_;
+  Boxes still_, moving_;
+  std::vector<int> stamp_;
+  int query_ = 0;
+};
+
 // Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
 // triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
 // that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
@@ -52,6 +181,7 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree
   // A few halvings, then the vertices still involved stop where they were; that ends in a clean
   // surface (at worst prev itself, which was clean), within kMaxRounds in practice.
   constexpr int kHalvings = 3, kMaxRounds = 40;
+  std::unique_ptr<MovingTriangles> moving;  // from round 1 on
   for (int round = 0;; ++round) {
     const Points Y = prev + alpha.asDiagonal() * (next - prev);
     // Compared exactly: a triangle left out keeps its status because its corners are the same.
@@ -62,8 +192,14 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree
       if (moved[faces(f, 0)] || moved[faces(f, 1)] || moved[faces(f, 2)]) changed.push_back(f), changed_mark[f] = 1;
     X = Y;
 
-    // Round 0 searches the whole mesh, later rounds what moved, all with one tree refitted.
-    update_crossings(crossing, changed_mark, round == 0 ? tree.pairs(X) : tree.pairs_involving(X, changed), allowed);
+    // Round 0 searches the whole mesh with the tree refitted to X, later rounds what moved.
+    if (round == 0) {
+      update_crossings(crossing, changed_mark, tree.pairs(X), allowed);
+    } else {
+      if (!moving) moving = std::make_unique<MovingTriangles>(faces, X);  // on round 1's shape
+      else moving->move(X, changed);
+      update_crossings(crossing, changed_mark, moving->pairs_involving(X, changed), allowed);
+    }
     if (check_flips) {
       Triangles sub(changed.size(), 3);
       for (size_t i = 0; i < changed.size(); ++i) sub.row(i) = faces.row(changed[i]);
@@ -136,50 +272,78 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
   return out;
 }
 
-Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
-                const std::vector<std::pair<int, int>>* given, bool float32) {
-  const Triangles faces = F.faces();
-  const Points P = F.positions();
+namespace {
+// untangle, with `tree` a broad phase on F's triangles (refitted here) and `allowed` F's own
+// crossing pairs, sorted.
+Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, const Points& to, int max_rounds,
+                     int* moved, int* crossing_left, const std::vector<std::pair<int, int>>& allowed, bool float32) {
+  const Points& P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
-  // One broad phase for F's test, X's and every round's, refitted to each (as the guard's is).
-  TriangleTree tree(faces, P);
-  const std::vector<std::pair<int, int>> allowed = given ? *given : tree.pairs(P);
-  std::vector<std::vector<int>> vface(n);
-  for (int f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) vface[faces(f, c)].push_back(f);
   Points X = to;  // only the rows untangle moves change, so the rest stay exactly as given
   std::vector<std::pair<int, int>> crossing;  // pairs crossing in X and not in F
   for (const auto& pr : tree.pairs(X))
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
   std::vector<char> touched(n, 0);
-  for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
-    // Each corner of a crossing pair goes halfway to the pair's mean offset from F (averaged
-    // over the pairs it is in): the pair's relative offset halves, toward F's relative position,
-    // which did not cross, while the pair as a whole keeps moving with the expression.
+  if (max_rounds > 0 && !crossing.empty()) {
+    // Each round touches the corners of the crossing pairs and the triangles around them only.
+    std::vector<int> vface_start(n + 1, 0), vface(3 * static_cast<size_t>(nf));
+    for (int f = 0; f < nf; ++f)
+      for (int c = 0; c < 3; ++c) ++vface_start[faces(f, c) + 1];
+    for (int v = 0; v < n; ++v) vface_start[v + 1] += vface_start[v];
+    {
+      std::vector<int> fill(vface_start.begin(), vface_start.end() - 1);
+      for (int f = 0; f < nf; ++f)
+        for (int c = 0; c < 3; ++c) vface[fill[faces(f, c)]++] = f;
+    }
+    MovingTriangles moving(faces, X);
     Points sum = Points::Zero(n, 3);
     Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
-    for (const auto& pr : crossing) {
-      Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
-      for (int f : {pr.first, pr.second})
-        for (int c = 0; c < 3; ++c) mean += (X.row(faces(f, c)) - P.row(faces(f, c))) / 6.0;
-      for (int f : {pr.first, pr.second})
-        for (int c = 0; c < 3; ++c) sum.row(faces(f, c)) += mean, count[faces(f, c)] += 1;
-    }
     std::vector<char> changed_mark(nf, 0);
-    std::vector<int> changed;  // the triangles with a corner moved
-    for (int v = 0; v < n; ++v) {
-      if (count[v] == 0) continue;
-      X.row(v) = P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v];
-      if (float32) X.row(v) = X.row(v).cast<float>().cast<double>();
-      touched[v] = 1;
-      for (int f : vface[v])
-        if (!changed_mark[f]) changed_mark[f] = 1, changed.push_back(f);
+    std::vector<int> corners;  // the vertices of this round's crossing pairs
+    for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
+      // Each corner of a crossing pair goes halfway to the pair's mean offset from F (averaged
+      // over the pairs it is in): the pair's relative offset halves, toward F's relative position,
+      // which did not cross, while the pair as a whole keeps moving with the expression.
+      corners.clear();
+      for (const auto& pr : crossing) {
+        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+        for (int f : {pr.first, pr.second})
+          for (int c = 0; c < 3; ++c) mean += (X.row(faces(f, c)) - P.row(faces(f, c))) / 6.0;
+        for (int f : {pr.first, pr.second})
+          for (int c = 0; c < 3; ++c) {
+            const int v = faces(f, c);
+            if (count[v] == 0) corners.push_back(v);
+            sum.row(v) += mean, count[v] += 1;
+          }
+      }
+      std::sort(corners.begin(), corners.end());  // the vertices in order, as a scan would visit them
+      std::vector<int> changed;  // the triangles with a corner moved
+      for (int v : corners) {
+        X.row(v) = P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v];
+        if (float32) X.row(v) = X.row(v).cast<float>().cast<double>();
+        touched[v] = 1;
+        sum.row(v).setZero(), count[v] = 0;
+        for (int i = vface_start[v]; i < vface_start[v + 1]; ++i)
+          if (!changed_mark[vface[i]]) changed_mark[vface[i]] = 1, changed.push_back(vface[i]);
+      }
+      moving.move(X, changed);
+      update_crossings(crossing, changed_mark, moving.pairs_involving(X, changed), allowed);
+      for (int f : changed) changed_mark[f] = 0;
     }
-    update_crossings(crossing, changed_mark, tree.pairs_involving(X, changed), allowed);
   }
   if (moved) *moved = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
   if (crossing_left) *crossing_left = static_cast<int>(crossing.size());
   return X;
+}
+}  // namespace
+
+Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
+                const std::vector<std::pair<int, int>>* given, bool float32) {
+  const Triangles faces = F.faces();
+  // One broad phase for F's test and X's, refitted to each (as the guard's is).
+  TriangleTree tree(faces, F.positions());
+  const std::vector<std::pair<int, int>> allowed = given ? *given : tree.pairs(F.positions());
+  return untangle_with(F, faces, tree, to, max_rounds, moved, crossing_left, allowed, float32);
 }
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
@@ -342,7 +506,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         // (the shared ground truths flip 10-36 of F's), and the guard's halvings toward F cost
         // a region its whole fit.
         int left = 0;
-        next = untangle(F, next, 100, &rep.untangled, &left, &allowed);
+        next = untangle_with(F, faces, *tree_, next, 100, &rep.untangled, &left, allowed, false);
         if (left > 0) next = guarded_step(R, faces, *tree_, rest, rest, next, allowed, options_.guard_rings, false, rep);
       } else {
         next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);

@@ -72,6 +72,12 @@ class ShiftedCholesky {
       common_.method[0].ordering = CHOLMOD_GIVEN;
       factor_ = cholmod_analyze_p(&view, const_cast<int*>(ordering->data()), nullptr, 0, &common_);
     } else {
+      // CHOLMOD's default tries AMD, and METIS too where AMD's ordering needs many flops per
+      // entry of the factor (fl/lnz >= 500). On mesh energies that happens from about 100k
+      // vertices on (the shared faces: AMD chosen at 9.4k and 37k, METIS at 148k, with 2.2 times
+      // fewer flops), so there METIS runs alone: the same ordering without AMD's analysis first.
+      common_.nmethods = 0;
+      if (A_.rows() >= kMetisAlone) common_.nmethods = 1, common_.method[0].ordering = CHOLMOD_METIS;
       factor_ = cholmod_analyze(&view, &common_);
     }
     if (!factor_) throw std::runtime_error("ShiftedCholesky: CHOLMOD's analysis failed (out of memory?)");
@@ -141,6 +147,7 @@ class ShiftedCholesky {
     }
   }
 
+  static constexpr Eigen::Index kMetisAlone = 100000;  // rows
   SpMat A_;
   Eigen::VectorXd base_diag_;
   std::vector<int> diag_idx_;  // where each diagonal entry sits in A_'s values
