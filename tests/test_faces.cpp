@@ -261,20 +261,24 @@ TEST_CASE("faces: the expression view lands on the neutral one at B's true relat
 TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together rather than cross") {
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
-  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir(), out = dir + "/smile.obj";
-  const auto r = run_mimic(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
-                           " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
-                           "/B_landmarks_neutral.txt --pull plane --pipeline "
-                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
-  CAPTURE(r.out);
-  REQUIRE(r.code == 0);
-  const auto rep = nlohmann::json::parse(read_file(dir + "/smile.report.json"));
+  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir();
+  // Two fits of the smile into dir/NAME.obj; its report and its evaluation against A's truth.
+  auto smile = [&](const std::string& name, const std::string& extra) {
+    const std::string out = dir + "/" + name + ".obj";
+    const auto r = run_mimic(transfer_args(c, out, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
+                             " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
+                             "/B_landmarks_neutral.txt --pull plane " + extra + " --pipeline "
+                             "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    REQUIRE(run_mimic("eval --result " + out + " --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
+                      "/A_neutral.obj --json " + out + ".eval.json").code == 0);
+    return std::pair{nlohmann::json::parse(read_file(dir + "/" + name + ".report.json")),
+                     nlohmann::json::parse(read_file(out + ".eval.json"))};
+  };
+  const auto [rep, ev] = smile("smile", "");
   CHECK(rep["transfer_untangled"].get<int>() > 0);  // the lips at the mouth corners touch in F
   CHECK(rep["transfer_held_back"].get<int>() == 0);
-  const auto e = run_mimic("eval --result " + out + " --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
-                           "/A_neutral.obj --json " + out + ".eval.json");
-  REQUIRE(e.code == 0);
-  const auto ev = nlohmann::json::parse(read_file(out + ".eval.json"));
   const auto base = nlohmann::json::parse(read_file(c + "/case.json"))["baselines_mm"];
   CAPTURE(ev.dump());
   CHECK(ev["self_intersections_introduced"].get<int>() == 0);
@@ -282,19 +286,9 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
 
   // Held back only (--untangle-rounds 0), the guard keeps the crossing lips at F and tears the
   // mouth open: more vertices held back, and a worse mouth (README, "Contacts, then the guard").
-  const std::string torn = dir + "/torn.obj";
-  const auto t = run_mimic(transfer_args(c, torn, c + "/B_expr_depth.png", c + "/camera.json", c + "/B_landmarks.txt") +
-                           " --target-neutral " + c + "/B_neutral_depth.png --base-target-neutral " + c +
-                           "/B_landmarks_neutral.txt --pull plane --untangle-rounds 0 --pipeline "
-                           "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03");
-  CAPTURE(t.out);
-  REQUIRE(t.code == 0);
-  const auto trep = nlohmann::json::parse(read_file(dir + "/torn.report.json"));
+  const auto [trep, tev] = smile("torn", "--untangle-rounds 0");
   CHECK(trep["transfer_untangled"].get<int>() == 0);
   CHECK(trep["transfer_held_back"].get<int>() > rep["transfer_untangled"].get<int>());
-  REQUIRE(run_mimic("eval --result " + torn + " --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
-                    "/A_neutral.obj --json " + torn + ".eval.json").code == 0);
-  const auto tev = nlohmann::json::parse(read_file(torn + ".eval.json"));
   CHECK(tev["self_intersections_introduced"].get<int>() == 0);
   CHECK(tev["moving_mean_mm"].get<double>() > ev["moving_mean_mm"].get<double>() + 0.3);
 }
