@@ -166,7 +166,7 @@ TEST_CASE("cli: options that cannot apply are errors naming the option and why, 
   const CliCase c;
   // Each belongs to the two-fit mode, so without --target-neutral it would change nothing.
   for (const std::string& opt : std::vector<std::string>{"--transfer displacement", "--neutral-icp 10", "--no-track",
-                                                         "--base-target-neutral " + c.btgt,
+                                                         "--untangle-rounds 0", "--base-target-neutral " + c.btgt,
                                                          "--camera-neutral " + c.dir + "/camera.json"}) {
     const std::string name = opt.substr(0, opt.find(' '));
     expect_error(c.args(opt), name + " needs --target-neutral: ", c.out);
