@@ -91,6 +91,10 @@ TEST_CASE("hostile: OFF and OM headers claiming absurd counts are refused before
   // header on one line is refused with what to change.
   write_file(off, "OFF 4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   expect_error(c.args("-r " + off), off + ": the OFF header's first line must be 'OFF' alone; put the vertex and face counts on the next line", c.out);
+  // OpenMesh loops as often as a face's count says (tests/regress/mesh/off_face_count_huge).
+  write_file(off, "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n99999999999999 0 1 2\n3 1 3 2\n");
+  expect_error(c.args("-r " + off), off + ": face 0 says it has 99999999999999 corners and its line has 3 words after the count",
+               c.out);
   write_file(off, "OFF BINARY\n");
   expect_error(c.args("-r " + off), off + ": binary OFF is not supported", c.out);
   const std::string om = c.dir + "/huge.om";

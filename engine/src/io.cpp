@@ -368,6 +368,24 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
     // A vertex takes at least "0 0 0\n", a face "3 0 1 2\n".
     require_count(path, "vertices", nv, kMaxVertices, 6, bytes);
     require_count(path, "faces", nf, kMaxFaces, 8, bytes - 6 * nv);
+    // OpenMesh's reader loops as often as a face's count says, as the ASCII PLY reader does
+    // (fuzz_mesh: tests/regress/mesh/off_face_count_huge): a face's count must be a number
+    // its line has that many indices for (what follows them, a colour, is the reader's).
+    std::string line;
+    std::getline(in, line);  // the rest of the counts' line
+    for (long long v = 0; v < nv && std::getline(in, line);)
+      if (line.find_first_not_of(" \t\r") != std::string::npos) ++v;
+    for (long long f = 0; f < nf && std::getline(in, line);) {
+      std::istringstream ls(line);
+      std::string count;
+      if (!(ls >> count)) continue;
+      long long left = 0;
+      for (std::string w; ls >> w;) ++left;
+      if (count.find_first_not_of("0123456789") != std::string::npos || count.size() > 9 || std::stoll(count) > left)
+        input_error(path, "face " + std::to_string(f) + " says it has " + count.substr(0, 20) + " corners and its line has " +
+                              std::to_string(left) + " words after the count");
+      ++f;
+    }
     return nf;
   } else if (ext == ".om") {
     unsigned char h[16];
