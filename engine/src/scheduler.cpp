@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 
@@ -29,6 +30,133 @@ void update_crossings(std::vector<std::pair<int, int>>& crossing, const std::vec
   for (const auto& pr : found)
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
 }
+
+// The broad phase of a run of rounds in which few triangles move at a time (the guard's and
+// untangle's rounds after the first): each round's cost grows with the triangles that moved, not
+// with the mesh, where refitting a tree over every triangle costs the mesh's size every round.
+// A hierarchy over every triangle's box on the shape it starts from stays as built; a triangle
+// that moves leaves it for a second hierarchy, over the moved triangles alone, rebuilt after each
+// move. Same pairs as TriangleTree::pairs_involving.
+class MovingTriangles {
+ public:
+  MovingTriangles(const Triangles& faces, const Points& X) : faces_(faces) {
+    const int nf = static_cast<int>(faces.rows());
+    lo_.resize(nf);
+    hi_.resize(nf);
+    std::vector<int> all(nf);
+    for (int f = 0; f < nf; ++f) set_box(X, f), all[f] = f;
+    still_.build(all, *this);
+    moved_mark_.assign(nf, 0);
+    stamp_.assign(nf, -1);
+  }
+
+  // The triangles in `changed` now have their corners in X.
+  void move(const Points& X, const std::vector<int>& changed) {
+    for (int f : changed) {
+      set_box(X, f);
+      if (!moved_mark_[f]) moved_mark_[f] = 1, moved_.push_back(f);
+    }
+    if (!changed.empty()) moving_.build(moved_, *this);
+  }
+
+  // X's crossing pairs (i, j), i < j, sorted, with at least one triangle in `changed` (which
+  // must have been moved to X); no repeats in `changed`.
+  std::vector<std::pair<int, int>> pairs_involving(const Points& X, const std::vector<int>& changed) {
+    ++query_;
+    for (int f : changed) stamp_[f] = query_;  // a pair within `changed` is tested once, from its smaller id
+    std::vector<std::pair<int, int>> out;
+    for (int f : changed) {
+      auto test = [&](int g) {
+        if (g == f || (stamp_[g] == query_ && g < f) || !overlap(f, g)) return;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            if (faces_(f, i) == faces_(g, j)) return;
+        auto c = [&](int t, int k) { return Vec3(X.row(faces_(t, k)).transpose()); };
+        if (triangles_intersect(c(f, 0), c(f, 1), c(f, 2), c(g, 0), c(g, 1), c(g, 2)))
+          out.emplace_back(std::min(f, g), std::max(f, g));
+      };
+      still_.visit(lo_[f], hi_[f], [&](int g) { if (!moved_mark_[g]) test(g); });  // its box there is stale
+      moving_.visit(lo_[f], hi_[f], test);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  void set_box(const Points& X, int f) {
+    Vec3 lo = X.row(faces_(f, 0)).transpose(), hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      const Vec3 p = X.row(faces_(f, k)).transpose();
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    lo_[f] = lo, hi_[f] = hi;
+  }
+  bool overlap(int f, int g) const {
+    return (lo_[f].array() <= hi_[g].array()).all() && (lo_[g].array() <= hi_[f].array()).all();
+  }
+
+  // A bounding-volume hierarchy over some triangles' boxes (as TriangleTree's, median splits
+  // along the widest axis of the centres), built once for them and never refitted.
+  struct Boxes {
+    struct Node {
+      Vec3 lo, hi;
+      int left = -1, right = -1, first = 0, count = 0;  // children (-1: a leaf); members order[first, +count)
+    };
+    std::vector<Node> nodes;
+    std::vector<int> order;
+    void build(const std::vector<int>& ids, const MovingTriangles& t) {
+      order = ids;
+      nodes.clear();
+      if (!order.empty()) grow(0, static_cast<int>(order.size()), t);
+    }
+    int grow(int begin, int end, const MovingTriangles& t) {
+      const int id = static_cast<int>(nodes.size());
+      nodes.emplace_back();
+      Vec3 lo = t.lo_[order[begin]], hi = t.hi_[order[begin]], clo = lo + hi, chi = clo;
+      for (int i = begin + 1; i < end; ++i) {
+        const int f = order[i];
+        lo = lo.cwiseMin(t.lo_[f]), hi = hi.cwiseMax(t.hi_[f]);
+        const Vec3 c = t.lo_[f] + t.hi_[f];
+        clo = clo.cwiseMin(c), chi = chi.cwiseMax(c);
+      }
+      nodes[id].lo = lo, nodes[id].hi = hi, nodes[id].first = begin, nodes[id].count = end - begin;
+      if (end - begin <= 4) return id;
+      int axis;
+      (chi - clo).maxCoeff(&axis);
+      const int mid = begin + (end - begin) / 2;
+      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
+        return t.lo_[x][axis] + t.hi_[x][axis] < t.lo_[y][axis] + t.hi_[y][axis];
+      });
+      const int left = grow(begin, mid, t), right = grow(mid, end, t);
+      nodes[id].left = left, nodes[id].right = right;
+      return id;
+    }
+    // fn(g) for every member g whose box (at build time) overlaps [lo, hi].
+    template <class Fn>
+    void visit(const Vec3& lo, const Vec3& hi, Fn&& fn) const {
+      if (nodes.empty()) return;
+      int stack[128], top = 0;
+      stack[top++] = 0;
+      while (top > 0) {
+        const Node& nd = nodes[stack[--top]];
+        if (!((lo.array() <= nd.hi.array()).all() && (nd.lo.array() <= hi.array()).all())) continue;
+        if (nd.left < 0) {
+          for (int i = nd.first; i < nd.first + nd.count; ++i) fn(order[i]);
+        } else {
+          stack[top++] = nd.left, stack[top++] = nd.right;
+        }
+      }
+    }
+  };
+
+  const Triangles& faces_;
+  std::vector<Vec3> lo_, hi_;  // each triangle's box now
+  std::vector<char> moved_mark_;  // whether it moved since the start (then it is in moving_, not still_)
+  std::vector<int> moved_;
+  Boxes still_, moving_;
+  std::vector<int> stamp_;
+  int query_ = 0;
+};
 
 // Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
 // triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
