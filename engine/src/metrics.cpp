@@ -640,6 +640,58 @@ std::vector<std::pair<int, int>> TriangleTree::pairs_involving(const Points& pos
   });
 }
 
+struct MovingTriangles::Impl {
+  Triangles faces;
+  std::vector<Box> boxes;         // each triangle's box now
+  BoxTree still;                  // every triangle, on the shape they started from
+  std::unique_ptr<BoxTree> moving;  // the moved triangles (moved's order), on their boxes now
+  std::vector<int> moved;
+  std::vector<char> moved_mark;   // whether it moved since the start (then in `moving`, not `still`)
+  std::vector<int> stamp;
+  int query = 0;
+  Impl(const Triangles& f, std::vector<Box> b)
+      : faces(f), boxes(std::move(b)), still(boxes), moved_mark(f.rows(), 0), stamp(f.rows(), -1) {}
+};
+
+MovingTriangles::MovingTriangles(const Triangles& faces, const Points& positions) {
+  check_faces(faces, positions);
+  impl_ = std::make_unique<Impl>(faces, triangle_boxes(faces, positions));
+}
+MovingTriangles::~MovingTriangles() = default;
+
+void MovingTriangles::move(const Points& positions, const std::vector<int>& changed) {
+  Impl& m = *impl_;
+  for (int f : changed) {
+    m.boxes[f] = Box();
+    for (int k = 0; k < 3; ++k) m.boxes[f].grow(positions.row(m.faces(f, k)).transpose());
+    if (!m.moved_mark[f]) m.moved_mark[f] = 1, m.moved.push_back(f);
+  }
+  if (changed.empty()) return;
+  std::vector<Box> moved_boxes;
+  moved_boxes.reserve(m.moved.size());
+  for (int f : m.moved) moved_boxes.push_back(m.boxes[f]);
+  m.moving = std::make_unique<BoxTree>(moved_boxes);
+}
+
+std::vector<std::pair<int, int>> MovingTriangles::pairs_involving(const Points& positions,
+                                                                  const std::vector<int>& changed) {
+  Impl& m = *impl_;
+  ++m.query;
+  for (int f : changed) m.stamp[f] = m.query;  // a pair within `changed` is tested once, from its smaller id
+  std::vector<std::pair<int, int>> out;
+  for (int f : changed) {
+    auto test = [&](int g) {
+      if (g == f || (m.stamp[g] == m.query && g < f)) return;
+      if (crossing(m.faces, positions, f, g)) out.emplace_back(std::min(f, g), std::max(f, g));
+    };
+    // A moved triangle's box in `still` is stale: it is found in `moving` instead.
+    m.still.overlapping(m.boxes[f], [&](int g) { if (!m.moved_mark[g]) test(g); });
+    if (m.moving) m.moving->overlapping(m.boxes[f], [&](int i) { test(m.moved[i]); });
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // ---- inputs ------------------------------------------------------------------------------
 
 namespace {

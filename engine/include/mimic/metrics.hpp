@@ -119,6 +119,26 @@ class TriangleTree {
   std::unique_ptr<Impl> impl_;
 };
 
+// The broad phase of a run of rounds in which few triangles move at a time (the guard's and
+// untangle's rounds after the first): a round costs what moved, not the mesh, where refitting
+// TriangleTree costs the mesh's size every round. A hierarchy over every triangle on the shape
+// it starts from stays as built; a triangle that moves leaves it for a second hierarchy, over
+// the moved triangles alone, rebuilt after each move. Results are those of pairs_involving.
+class MovingTriangles {
+ public:
+  MovingTriangles(const Triangles& faces, const Points& positions);
+  ~MovingTriangles();
+  // The triangles in `changed` now have their corners in `positions`.
+  void move(const Points& positions, const std::vector<int>& changed);
+  // The crossing pairs (i, j), i < j, sorted, with at least one triangle in `changed` (moved to
+  // `positions` already); no repeats in `changed`.
+  std::vector<std::pair<int, int>> pairs_involving(const Points& positions, const std::vector<int>& changed);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // ---- inputs ------------------------------------------------------------------------------
 
 // Throws InputError("<b_name>: ...", naming a_name too) unless `a` and `b` have the same vertex
