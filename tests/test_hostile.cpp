@@ -163,6 +163,11 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
                ply + ": PLY header line 'property\"list uchar int vertex_indices' is none of format, element, property, "
                      "comment, obj_info, end_header",
                c.out);
+  // OpenMesh's reader splits the header at a vertical tab and loops on what follows it there
+  // (tests/regress/mesh/ply_element_line_trailing): nothing may follow an element's count.
+  write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\vproperty float x\nend_header\n0\n1\n2\n");
+  expect_error(c.args("-r " + ply), ply + ": PLY header line 'element vertex 3\vproperty float x' is not 'element <name> <count>'",
+               c.out);
   // OpenMesh's ASCII reader loops as often as a face's count says (tests/regress/cloud/ply_face_count_huge).
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"

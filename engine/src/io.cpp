@@ -217,7 +217,12 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
         input_error(path, "PLY header line '" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
     } else if (word == "element") {
       PlyElement e;
-      if (!(ls >> e.name >> e.count)) input_error(path, "PLY header line '" + line + "' is not 'element <name> <count>'");
+      // Nothing after the count: OpenMesh's reader splits the header at other whitespace than
+      // ours (a vertical tab) and looped forever on what followed it there (fuzz_mesh:
+      // tests/regress/mesh/ply_element_line_trailing).
+      std::string extra;
+      if (!(ls >> e.name >> e.count) || ls >> extra)
+        input_error(path, "PLY header line '" + line + "' is not 'element <name> <count>'");
       h.elements.push_back(e);
     } else if (word == "property") {
       if (h.elements.empty()) input_error(path, "PLY property before any element");
@@ -228,7 +233,8 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
       // OpenMesh's PLY reader loops forever on a property line it cannot parse (fuzz_mesh found
       // one without a name: tests/regress/mesh/ply_property_without_name), so each is checked
       // here, before it gets the file: a known type (and count type) and a name.
-      if (p.name.empty())
+      std::string extra;
+      if (p.name.empty() || ls >> extra)
         input_error(path, "PLY header line '" + line +
                               "' is not 'property <type> <name>' or 'property list <count type> <type> <name>'");
       ply_size(path, p.type);
