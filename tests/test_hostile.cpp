@@ -172,8 +172,8 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
   write_file(ply, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
                   "32222222222222222222222 0 1 2\n");
-  expect_error(c.args("-r " + ply), ply + ": 'face' 0 says its list has 32222222222222222222 entries and its line has 3 words after the count", c.out);
-  expect_error(c.args("-t " + ply), ply + ": 'face' 0 says its list has", c.out);
+  expect_error(c.args("-r " + ply), ply + ": line 13: 'face' 0 says its list has 32222222222222222222 entries and its line has 3 words after the count", c.out);
+  expect_error(c.args("-t " + ply), ply + ": line 13: 'face' 0 says its list has", c.out);
   // OpenMesh's binary reader allocates what a list's count says: 2e9 indices took 8 GB.
   std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                        "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n";
@@ -185,6 +185,115 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
   expect_error(c.args("-t " + ply), ply + ": 'face' 0 says its list has 2000000000 entries", c.out);
   write_file(ply, "ply\nformat binary_little_endian 1e\nelement vertex 1\nproperty float x\nend_header\n0\n");
   expect_error(c.args("-r " + ply), ply + ": PLY header line 'format binary_little_endian 1e' is not 'format", c.out);
+}
+
+TEST_CASE("hostile: an ASCII PLY line that does not hold exactly its element's values, each of its type, or a file "
+          "of more or fewer lines than the header claims, is refused, naming the line") {
+  // OpenMesh's reader reads the values as one stream of words: a vertex line of six values made
+  // it read the face's count from the fourth, "-1.000000", as 4294967295, and grow a list that
+  // long (tests/regress/cloud/ply_vertex_line_long, and the same file as a mesh).
+  const Case c;
+  const std::string ply = c.dir + "/bad.ply";
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                           "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  write_file(ply, head + "0 0 0\n1 0 0\n0 1 0\n-1 0.25 0 -1.000000 0.0 1\n3 0 1 3\n3 0 3 2\n");
+  expect_error(c.args("-r " + ply), ply + ": line 13: 'vertex' 3 has 6 values where its properties take 3 (one element a "
+                                          "line: 'x y z')", c.out);
+  expect_error(c.args("-t " + ply), ply + ": line 13: 'vertex' 3 has 6 values where its properties take 3", c.out);
+  // The same through the readers, for the other ways a line can be wrong.
+  auto error = [&](const std::string& data) {
+    write_file(ply, head + data);
+    const std::string mesh = mimic::test::input_error_of([&] { mimic::read_mesh(ply); });
+    CHECK(mimic::test::input_error_of([&] { mimic::read_target(ply); }) == mesh);
+    return mesh.substr(mesh.find(": ") + 2);
+  };
+  const std::string v = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  write_file(ply, head + v + "3 0 1 3\n\n3 0 3 2\n\n");  // well formed, blank lines aside: read
+  CHECK(mimic::read_mesh(ply).n_faces() == 2);
+  CHECK(error("0 0 0\n1 0 0\n0 1\n0 0 1\n3 0 1 3\n3 0 3 2\n") ==
+        "line 12: 'vertex' 2 has 2 values and ends before its 'z' (one element a line: 'x y z')");
+  CHECK(error(v + "3 0 1 3 7\n3 0 3 2\n") ==
+        "line 14: 'face' 0 has 5 values where its properties take 4 (one element a line: '<count> <vertex_indices...>')");
+  CHECK(error(v + "-1.000000 0 1 3\n3 0 3 2\n") ==
+        "line 14: 'face' 0: the count of its list 'vertex_indices' is '-1.000000', not a whole number (one element a line: "
+        "'<count> <vertex_indices...>')");
+  CHECK(error(v + "5 0 1 3\n3 0 3 2\n") == "line 14: 'face' 0 says its list has 5 entries and its line has 3 words after the count");
+  CHECK(error("0 0 0\n1 0 0\n0 1 0\n0 0 0.0\xb9\n3 0 1 3\n3 0 3 2\n") ==
+        "line 13: 'vertex' 3: '0.0\xb9' is not a value of its float 'z' (one element a line: 'x y z')");
+  // Of "nan", "1e39" (beyond a float) and "1.5" as an index OpenMesh reads a part or nothing,
+  // and then the rest as the next value, or nothing more: a face's count then is whatever was
+  // on its stack.
+  CHECK(error("0 0 0\n1 0 0\n0 nan 0\n0 0 1\n3 0 1 3\n3 0 3 2\n") ==
+        "line 12: 'vertex' 2: 'nan' is not a value of its float 'y' (one element a line: 'x y z')");
+  CHECK(error("0 0 0\n1 0 0\n0 1e39 0\n0 0 1\n3 0 1 3\n3 0 3 2\n") ==
+        "line 12: 'vertex' 2: '1e39' is not a value of its float 'y' (one element a line: 'x y z')");
+  CHECK(error(v + "3 0 1.5 3\n3 0 3 2\n") ==
+        "line 14: 'face' 0: '1.5' is not a value of its int 'vertex_indices' (one element a line: '<count> <vertex_indices...>')");
+  CHECK(error(v + "300 0 1 3\n3 0 3 2\n").find("says its list has 300 entries and its line has 3") != std::string::npos);
+  CHECK(error(v + "3 0 1 3\n") == "the header claims 2 'face' elements and the file ends after 1 (truncated?)");
+  CHECK(error(v + "3 0 1 3\n3 0 3 2\n\n3 1 2 3\n") ==
+        "line 17: the file goes on after the 6 elements its header claims (4 'vertex', 2 'face'), one a line");
+}
+
+TEST_CASE("hostile: a PLY header OpenMesh's reader would read otherwise than it says is refused") {
+  // OpenMesh reads the header as a stream of words, the data after a binary one from 12 bytes
+  // past the word before end_header, a list but a face's vertex_indices as one value, and some
+  // types as others or as nothing: whatever follows is then read from the wrong place, a
+  // face's count too, which it takes as it stands.
+  const Case c;
+  const std::string ply = c.dir + "/bad.ply";
+  auto error = [&](const std::string& header, const std::string& data) {
+    write_file(ply, "ply\n" + header + "end_header\n" + data);
+    const std::string m = mimic::test::input_error_of([&] { mimic::read_mesh(ply); });
+    return m.substr(m.find(": ") + 2);
+  };
+  const std::string v = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string f = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string data = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string om = " (mimic reads PLY meshes with OpenMesh's reader)";
+  CHECK(error("comment first\nformat ascii 1.0\n" + v + f, data) ==
+        "PLY header line 'comment first' is not 'format ascii|binary_little_endian|binary_big_endian 1.0', which must follow 'ply'");
+  CHECK(error("format ascii 1.0\n" + v + "format binary_little_endian 1.0\n" + f, data) ==
+        "PLY header line 'format binary_little_endian 1.0' is a second format line");
+  CHECK(error("format ascii 1.0 element vertex 3\n" + v + f, data).find("is not 'format") != std::string::npos);
+  CHECK(error("format ascii 1.0\nobj_info x element\n" + v + f, data) ==
+        "PLY header line 'obj_info x element' holds the keyword 'element' after obj_info");
+  write_file(ply, "ply\nformat ascii 1.0\n" + v + f + "end_header 3\n" + data);
+  CHECK(mimic::test::input_error_of([&] { mimic::read_mesh(ply); }) == ply + ": PLY header line 'end_header 3' is not 'end_header' alone");
+  CHECK(error("format ascii 1.0\n" + v + f + "property uchar float\n", data) ==
+        "PLY header line 'property uchar float' names a property 'float', which is a type");
+  CHECK(error("format ascii 1.0\n" + v + f + "element face 1\nproperty float q\n", data + "1\n") ==
+        "the PLY header has two 'face' elements; OpenMesh's reader reads one" + om);
+  CHECK(error("format ascii 1.0\n" + v + f + "property list uchar float texcoord\n", "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 2 0 0\n") ==
+        "the PLY property 'list uchar float texcoord' of 'face' is a list, and OpenMesh's reader reads no list but a "
+        "face's vertex_indices" + om);
+  CHECK(error("format ascii 1.0\n" + v + "element face 1\nproperty list uchar float vertex_indices\n", data) ==
+        "the PLY property 'vertex_indices' of 'face' is a list of float; OpenMesh's reader reads a face's vertex indices "
+        "as integers" + om);
+  CHECK(error("format ascii 1.0\n" + v + "property double red\n" + f, "0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n") ==
+        "the PLY property 'double red' of 'vertex' is a colour of doubles; OpenMesh's reader reads colours as floats or "
+        "integers" + om);
+  // Binary: OpenMesh starts the data a byte late after a comment before end_header, inside the
+  // header after a blank at the end of the line before, and reads nothing for an integer x.
+  std::string bin;
+  for (float x : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) bin.append(reinterpret_cast<const char*>(&x), 4);
+  bin += '\3';
+  for (int32_t i : {0, 1, 2}) bin.append(reinterpret_cast<const char*>(&i), 4);
+  const std::string b = "format binary_little_endian 1.0\n";
+  write_file(ply, "ply\n" + b + v + f + "end_header\n" + bin);  // well formed: read
+  CHECK(mimic::read_mesh(ply).n_faces() == 1);
+  const std::string start = "a binary PLY's header must end with an element or property line and then 'end_header', "
+                            "each alone on its line, with no blank at their ends and the same line ending: OpenMesh's "
+                            "reader would start the data elsewhere" + om;
+  CHECK(error(b + v + f + "comment last\n", bin) == start);
+  CHECK(error(b + v + "element face 1\nproperty list uchar int vertex_indices \n", bin) == start);
+  CHECK(error(b + v + "element face 1\nproperty list uchar int vertex_indices\r\n", bin) == start);
+  CHECK(error(b + "element vertex 3\nproperty int x\nproperty float y\nproperty float z\n" + f, bin) ==
+        "the PLY property 'int x' of 'vertex' is not float or double; OpenMesh's reader reads nothing for it in a binary "
+        "PLY" + om);
+  // And one cut short after a list: OpenMesh would read the next face's count from nothing.
+  CHECK(error(b + v + "element face 2\nproperty list uchar int vertex_indices\n", bin) ==
+        "the file ends inside 'face' 1 of the 2 its header claims (truncated?)");
 }
 
 TEST_CASE("hostile: an OBJ vertex or face line that is not numbers is refused, naming the line") {

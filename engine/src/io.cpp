@@ -194,33 +194,54 @@ double ply_value(const std::string& t, const char* p) {
 struct PlyHeader {
   std::string format;
   std::vector<PlyElement> elements;
+  long lines = 0;  // the header's, the magic's and end_header's among them
+  // Whether OpenMesh's binary reader starts the data where the header ends: it does not look
+  // for the end of the end_header line but seeks 12 bytes past the end of the word before it
+  // (14 after a "\r\n"), which is that line's end only after an element or property line
+  // that ends at its last word, with end_header alone on the next and both lines ending alike.
+  // After a comment it starts a byte late, after trailing blanks it starts inside the header.
+  bool openmesh_binary_start = false;
 };
+
+bool ply_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
 
 // The header, `in` left at the first byte after end_header. Every element's count is checked
 // against the limits and against the bytes left (each property takes at least 2 bytes in
 // ASCII, a value and a separator), so a header that lies is refused before anything is sized.
+// OpenMesh's PLY reader reads the same header as a stream of words, not lines, from the magic
+// on: so format is the second line (OpenMesh takes the three words after the magic for it),
+// and no line holds a word more than its keyword says, which OpenMesh would take for the next
+// keyword (or, after end_header, for the data).
 PlyHeader read_ply_header(const std::string& path, std::istream& in) {
   std::string line;
   std::getline(in, line);
   if (line.rfind("ply", 0) != 0) input_error(path, "not a PLY file (no 'ply' magic)");
   PlyHeader h;
+  h.lines = 1;
+  bool previous_cr = false, previous_ends_at_word = false;
+  std::string previous_word;
   while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++h.lines;
+    const bool cr = !line.empty() && line.back() == '\r';
+    if (cr) line.pop_back();
     std::istringstream ls(line);
-    std::string word;
+    std::string word, extra;
     ls >> word;
+    if (h.lines == 2 && word != "format")
+      input_error(path, "PLY header line '" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0', "
+                        "which must follow 'ply'");
     if (word == "format") {
       std::string version;
       ls >> h.format >> version;
       if ((h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian") ||
-          version != "1.0")
+          version != "1.0" || ls >> extra)
         input_error(path, "PLY header line '" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      if (h.lines != 2) input_error(path, "PLY header line '" + line + "' is a second format line");
     } else if (word == "element") {
       PlyElement e;
       // Nothing after the count: OpenMesh's reader splits the header at other whitespace than
       // ours (a vertical tab) and looped forever on what followed it there (fuzz_mesh:
       // tests/regress/mesh/ply_element_line_trailing).
-      std::string extra;
       if (!(ls >> e.name >> e.count) || ls >> extra)
         input_error(path, "PLY header line '" + line + "' is not 'element <name> <count>'");
       h.elements.push_back(e);
@@ -233,20 +254,35 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
       // OpenMesh's PLY reader loops forever on a property line it cannot parse (fuzz_mesh found
       // one without a name: tests/regress/mesh/ply_property_without_name), so each is checked
       // here, before it gets the file: a known type (and count type) and a name.
-      std::string extra;
       if (p.name.empty() || ls >> extra)
         input_error(path, "PLY header line '" + line +
                               "' is not 'property <type> <name>' or 'property list <count type> <type> <name>'");
       ply_size(path, p.type);
       if (!p.count_type.empty()) ply_size(path, p.count_type);
+      // OpenMesh takes a scalar's type from either word ("property uchar float" is a float to
+      // it, a byte to mimic), so a name must not be a type.
+      static const std::vector<std::string> kTypes = {"char", "uchar", "int8", "uint8", "short", "ushort",
+                                                      "int16", "uint16", "int", "uint", "int32", "uint32",
+                                                      "float", "float32", "double", "float64"};
+      if (std::find(kTypes.begin(), kTypes.end(), p.name) != kTypes.end())
+        input_error(path, "PLY header line '" + line + "' names a property '" + p.name + "', which is a type");
       h.elements.back().props.push_back(p);
     } else if (word == "end_header") {
+      if (ls >> extra) input_error(path, "PLY header line '" + line + "' is not 'end_header' alone");
+      h.openmesh_binary_start = line == "end_header" && cr == previous_cr && previous_ends_at_word &&
+                                (previous_word == "element" || previous_word == "property");
       break;
-    } else if (!word.empty() && word != "comment" && word != "obj_info") {
+    } else if (word == "obj_info") {
+      // OpenMesh reads each word after obj_info as a keyword of its own.
+      for (std::string w; ls >> w;)
+        if (w == "element" || w == "property" || w == "end_header")
+          input_error(path, "PLY header line '" + line + "' holds the keyword '" + w + "' after obj_info");
+    } else if (!word.empty() && word != "comment") {
       // OpenMesh's PLY reader loops forever on some lines it does not know (fuzz_mesh:
       // tests/regress/mesh/ply_unknown_header_line), so every line is one of the PLY's own.
       input_error(path, "PLY header line '" + line + "' is none of format, element, property, comment, obj_info, end_header");
     }
+    previous_word = word, previous_cr = cr, previous_ends_at_word = !line.empty() && !ply_blank(line.back());
   }
   if (h.format.empty()) input_error(path, "PLY header has no format line");
   if (!in) input_error(path, "PLY header has no end_header");
@@ -261,52 +297,152 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
   return h;
 }
 
-// Walks every element after the header, checking each list's count against what is left of
-// its line (ASCII) or of the file (binary), where OpenMesh's readers would take it as it stands.
-void check_ply_lists(const std::string& path, std::istream& in, const PlyHeader& h) {
-  auto has_list = [](const PlyElement& e) {
-    return std::any_of(e.props.begin(), e.props.end(), [](const PlyProperty& p) { return !p.count_type.empty(); });
+bool ply_real_type(const std::string& t) { return t == "float" || t == "float32" || t == "double" || t == "float64"; }
+
+// Whether `w` is, whole, a value of PLY type `t` written in ASCII, and one OpenMesh's reader
+// reads whole: an integer in the type's range (a uint's at most an int's: OpenMesh reads
+// colours into an int), or a decimal number within float's range (it reads coordinates into
+// floats). Of "0.0x", "1e999" or "nan" it reads a part, or nothing, and then either the rest
+// as the next value or nothing more at all, and a face's count it then reads is what was on
+// its stack before. `n` is the integer's value.
+bool ply_ascii_value(const std::string& t, std::string_view w, long long* n = nullptr) {
+  size_t i = 0;
+  const size_t size = w.size();
+  auto digits = [&] {
+    const size_t from = i;
+    while (i < size && w[i] >= '0' && w[i] <= '9') ++i;
+    return i - from;
   };
-  auto refuse = [&](const PlyElement& e, long i, const std::string& count, const std::string& room) {
-    input_error(path, "'" + e.name + "' " + std::to_string(i) + " says its list has " + count.substr(0, 20) +
-                          " entries and " + room);
-  };
-  if (h.format == "ascii") {
-    std::string line, word;
-    for (const auto& e : h.elements)
-      for (long i = 0; i < e.count && std::getline(in, line); ++i) {
-        if (!has_list(e)) continue;
-        std::vector<std::string> words;
-        for (std::istringstream ls(line); ls >> word;) words.push_back(word);
-        size_t at = 0;
-        for (const auto& p : e.props) {
-          if (at >= words.size()) break;  // a short line is the reader's to refuse
-          if (p.count_type.empty()) { ++at; continue; }
-          const std::string& count = words[at++];
-          const size_t left = words.size() - at;
-          const bool last = &p == &e.props.back();  // then the list is the rest of the line
-          if (count.find_first_not_of("0123456789") != std::string::npos || count.size() > 9 ||
-              (last ? std::stoul(count) != left : std::stoul(count) > left))
-            refuse(e, i, count, "its line has " + std::to_string(left) + " words after the count");
-          at += std::stoul(count);
-        }
-      }
-    return;
+  if (i < size && (w[i] == '-' || w[i] == '+')) ++i;
+  if (ply_real_type(t)) {
+    size_t d = digits();
+    if (i < size && w[i] == '.') ++i, d += digits();
+    if (d == 0) return false;
+    if (i < size && (w[i] == 'e' || w[i] == 'E')) {
+      ++i;
+      if (i < size && (w[i] == '-' || w[i] == '+')) ++i;
+      if (digits() == 0) return false;
+    }
+    return i == size && std::fabs(std::strtod(std::string(w).c_str(), nullptr)) <= std::numeric_limits<float>::max();
   }
+  const size_t first = i;
+  if (digits() == 0 || i != size || size - first > 10) return false;
+  long long v = 0;
+  std::from_chars(w.data() + first, w.data() + size, v);
+  if (w[0] == '-') v = -v;
+  if (n) *n = v;
+  const int bytes = t == "char" || t == "uchar" || t == "int8" || t == "uint8" ? 1
+                    : t == "short" || t == "ushort" || t == "int16" || t == "uint16" ? 2 : 4;
+  const bool is_unsigned = t[0] == 'u';
+  const long long top = bytes == 4 ? std::numeric_limits<int32_t>::max() : (1LL << (8 * bytes - !is_unsigned)) - 1;
+  const long long bottom = is_unsigned ? 0 : -top - 1;
+  return v >= bottom && v <= top;
+}
+
+// Every line after an ASCII header, as the readers read them: one element a line (blank lines
+// aside), holding exactly the values its properties say, each a value of its type; a list its
+// count, a whole number, then that many; and as many lines as the header's counts. OpenMesh's
+// reader reads the values as one stream of words, not lines, as often as the header says: a
+// line with a value too many or too few shifts every value after it onto another property,
+// and it takes a list's count as it stands and loops that many times. It hung on a count of
+// 10^22 (fuzz_cloud: tests/regress/cloud/ply_face_count_huge), and a vertex line of six
+// values made it read a face's count from a coordinate, -1.000000, as 4294967295, and grow a
+// list of that many vertices (fuzz_cloud: tests/regress/cloud/ply_vertex_line_long).
+void check_ply_ascii(const std::string& path, std::istream& in, const PlyHeader& h) {
+  long line_no = h.lines;
+  std::string line;
+  std::vector<std::string_view> words;
+  auto next_line = [&] {  // the next line with a word, split into words
+    while (std::getline(in, line)) {
+      ++line_no;
+      words.clear();
+      for (size_t i = 0; i < line.size();) {
+        while (i < line.size() && ply_blank(line[i])) ++i;
+        const size_t from = i;
+        while (i < line.size() && !ply_blank(line[i])) ++i;
+        if (i > from) words.emplace_back(line.data() + from, i - from);
+      }
+      if (!words.empty()) return true;
+    }
+    return false;
+  };
+  auto quote = [](std::string_view w) { return "'" + std::string(w.substr(0, 20)) + (w.size() > 20 ? "...'" : "'"); };
+  long long total = 0;
+  std::string claims;
+  for (const auto& e : h.elements) {
+    total += e.count;
+    claims += (claims.empty() ? "" : ", ") + std::to_string(e.count) + " '" + e.name + "'";
+    std::string layout;  // what a line holds, for the messages
+    for (const auto& p : e.props)
+      layout += (layout.empty() ? "" : " ") + (p.count_type.empty() ? p.name : "<count> <" + p.name + "...>");
+    for (long i = 0; i < e.count; ++i) {
+      if (!next_line())
+        input_error(path, "the header claims " + std::to_string(e.count) + " '" + e.name + "' elements and the file ends after " +
+                              std::to_string(i) + " (truncated?)");
+      const std::string where = "line " + std::to_string(line_no) + ": '" + e.name + "' " + std::to_string(i);
+      size_t at = 0;
+      auto value = [&](const PlyProperty& p) {
+        if (!ply_ascii_value(p.type, words[at]))
+          input_error(path, where + ": " + quote(words[at]) + " is not a value of its " + p.type + " '" + p.name +
+                                "' (one element a line: '" + layout + "')");
+        ++at;
+      };
+      for (const auto& p : e.props) {
+        if (at == words.size())
+          input_error(path, where + " has " + std::to_string(words.size()) + " values and ends before its '" + p.name +
+                                "' (one element a line: '" + layout + "')");
+        if (p.count_type.empty()) {
+          value(p);
+          continue;
+        }
+        const std::string_view count = words[at++];
+        const size_t left = words.size() - at;
+        if (count.find_first_not_of("0123456789") != std::string_view::npos)
+          input_error(path, where + ": the count of its list '" + p.name + "' is " + quote(count) +
+                                ", not a whole number (one element a line: '" + layout + "')");
+        if (count.size() > 9 || static_cast<long long>(left) < std::stoll(std::string(count)))
+          input_error(path, where + " says its list has " + std::string(count.substr(0, 20)) + " entries and its line has " +
+                                std::to_string(left) + " words after the count");
+        long long n = 0;
+        if (!ply_ascii_value(p.count_type, count, &n))
+          input_error(path, where + " says its list has " + std::string(count) + " entries, more than a " + p.count_type +
+                                " count holds");
+        for (long long k = 0; k < n; ++k) value(p);
+      }
+      if (at != words.size())
+        input_error(path, where + " has " + std::to_string(words.size()) + " values where its properties take " +
+                              std::to_string(at) + " (one element a line: '" + layout + "')");
+    }
+  }
+  if (next_line())
+    input_error(path, "line " + std::to_string(line_no) + ": the file goes on after the " + std::to_string(total) +
+                          " elements its header claims (" + claims + "), one a line");
+}
+
+// Walks every element after a binary header, as OpenMesh's reader will: a list's count must
+// fit in the bytes left, where the reader would take it as it stands and allocate that many
+// entries (2e9 took 8 GB), and the file must hold every element, where the reader would take
+// a count it could not read from what was on its stack.
+void check_ply_binary(const std::string& path, std::istream& in, const PlyHeader& h) {
   const bool swap = h.format == "binary_big_endian";
   std::vector<char> value(8);
   long long left = file_bytes(path) - static_cast<long long>(in.tellg());
-  auto read = [&](const std::string& type) {
+  auto ends = [&](const PlyElement& e, long i) {
+    input_error(path, "the file ends inside '" + e.name + "' " + std::to_string(i) + " of the " + std::to_string(e.count) +
+                          " its header claims (truncated?)");
+  };
+  auto read = [&](const PlyElement& e, long i, const std::string& type) {
     const int n = ply_size(path, type);
-    if (left < n || !in.read(value.data(), n)) return std::numeric_limits<double>::quiet_NaN();
+    if (left < n || !in.read(value.data(), n)) ends(e, i);
     left -= n;
     if (swap) std::reverse(value.begin(), value.begin() + n);
     return ply_value(type, value.data());
   };
   for (const auto& e : h.elements) {
-    if (!has_list(e)) {  // read_ply_header has checked that its rows fit
+    if (std::all_of(e.props.begin(), e.props.end(), [](const PlyProperty& p) { return p.count_type.empty(); })) {
       long long row = 0;
       for (const auto& p : e.props) row += ply_size(path, p.type);
+      if (row * e.count > left) ends(e, row ? static_cast<long>(left / row) : 0);
       in.seekg(row * e.count, std::ios::cur);
       left -= row * e.count;
       continue;
@@ -314,18 +450,62 @@ void check_ply_lists(const std::string& path, std::istream& in, const PlyHeader&
     for (long i = 0; i < e.count; ++i)
       for (const auto& p : e.props) {
         if (p.count_type.empty()) {
-          if (std::isnan(read(p.type)) && left <= 0) return;  // truncated: the reader's to refuse
+          read(e, i, p.type);
           continue;
         }
-        const double count = read(p.count_type);
-        if (std::isnan(count)) return;
+        const double count = read(e, i, p.count_type);
         const int each = ply_size(path, p.type);
         if (!(count >= 0) || count * each > static_cast<double>(left))
-          refuse(e, i, std::to_string(static_cast<long long>(count)), std::to_string(left) + " bytes are left");
+          input_error(path, "'" + e.name + "' " + std::to_string(i) + " says its list has " +
+                                std::to_string(static_cast<long long>(count)) + " entries and " + std::to_string(left) +
+                                " bytes are left");
         const auto bytes = static_cast<long long>(count) * each;
         in.seekg(bytes, std::ios::cur);
         left -= bytes;
       }
+  }
+}
+
+// What OpenMesh's PLY reader, which reads mimic's PLY meshes, reads otherwise than the header
+// says, refused: it reads the elements up to the first face and no further, and there it
+// reads a list but a face's vertex_indices as one value, with a vertex_indices of floats it
+// reads integers, a colour of doubles as an integer, and in a binary file coordinates,
+// normals and texture coordinates only as floats and doubles, reading nothing for other
+// types. What follows is then read from the wrong place: a face's count from a coordinate,
+// say, which it takes as it stands.
+void check_ply_for_openmesh(const std::string& path, const PlyHeader& h) {
+  const bool binary = h.format != "ascii";
+  auto refuse = [&](const std::string& what) { input_error(path, what + " (mimic reads PLY meshes with OpenMesh's reader)"); };
+  if (binary && !h.openmesh_binary_start)
+    refuse("a binary PLY's header must end with an element or property line and then 'end_header', each alone on its "
+           "line, with no blank at their ends and the same line ending: OpenMesh's reader would start the data elsewhere");
+  bool face = false, vertex = false;
+  for (const auto& e : h.elements) {
+    if ((e.name == "face" && face) || (e.name == "vertex" && vertex))
+      refuse("the PLY header has two '" + e.name + "' elements; OpenMesh's reader reads one");
+    face |= e.name == "face", vertex |= e.name == "vertex";
+    if (face && e.name != "face") continue;  // after the faces: not read
+    for (const auto& p : e.props) {
+      const bool indices = e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+      if (!p.count_type.empty() && !indices)
+        refuse("the PLY property 'list " + p.count_type + " " + p.type + " " + p.name + "' of '" + e.name +
+               "' is a list, and OpenMesh's reader reads no list but a face's vertex_indices");
+      if (indices && ply_real_type(p.type))
+        refuse("the PLY property '" + p.name + "' of '" + e.name + "' is a list of " + p.type +
+               "; OpenMesh's reader reads a face's vertex indices as integers");
+      static const std::vector<std::string> kColours = {"red", "green", "blue", "alpha", "diffuse_red", "diffuse_green",
+                                                        "diffuse_blue"};  // the face's: the first four
+      const auto colour = std::find(kColours.begin(), kColours.end(), p.name);
+      if ((p.type == "double" || p.type == "float64") &&
+          ((e.name == "vertex" && colour != kColours.end()) || (e.name == "face" && colour < kColours.begin() + 4)))
+        refuse("the PLY property '" + p.type + " " + p.name + "' of '" + e.name +
+               "' is a colour of doubles; OpenMesh's reader reads colours as floats or integers");
+      static const std::vector<std::string> kReals = {"x", "y", "z", "nx", "ny", "nz", "u", "v", "s", "t"};
+      if (binary && e.name == "vertex" && p.count_type.empty() && !ply_real_type(p.type) &&
+          std::find(kReals.begin(), kReals.end(), p.name) != kReals.end())
+        refuse("the PLY property '" + p.type + " " + p.name + "' of '" + e.name + "' is not float or double; " +
+               "OpenMesh's reader reads nothing for it in a binary PLY");
+    }
   }
 }
 
@@ -336,12 +516,15 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
   const long long bytes = file_bytes(path);
   if (ext == ".ply") {
     const PlyHeader h = read_ply_header(path, in);
-    // OpenMesh's readers take a list's count as it stands and loop (ASCII) or allocate (binary)
-    // that many times: a count of 10^80 hung the ASCII reader (fuzz_cloud:
-    // tests/regress/cloud/ply_face_count_huge), and 2e9 in a binary file allocated 8 GB. So
-    // every element is walked first, and a list must fit in its line (ASCII) or in the bytes
-    // left (binary).
-    check_ply_lists(path, in, h);
+    // OpenMesh's reader reads what the header says and the data holds, however wrong, and
+    // takes a list's count as it stands: it loops (ASCII) or allocates (binary) that many
+    // times. So the header is checked for what it reads otherwise than it says, and every
+    // element is walked first, as it will read them.
+    check_ply_for_openmesh(path, h);
+    if (h.format == "ascii")
+      check_ply_ascii(path, in, h);
+    else
+      check_ply_binary(path, in, h);
     for (const auto& e : h.elements)
       if (e.name == "face") return e.count;
   } else if (ext == ".off") {
@@ -477,12 +660,20 @@ Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
 bool read_ply_cloud(const std::string& path, Target& T) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  const auto [format, elements] = read_ply_header(path, in);
+  const PlyHeader header = read_ply_header(path, in);
+  const std::string& format = header.format;
+  const std::vector<PlyElement>& elements = header.elements;
   if (format != "ascii" && format != "binary_little_endian")
     input_error(path, "PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
   for (const auto& e : elements)
     if (e.name == "face" && e.count > 0) return false;
   const bool ascii = format == "ascii";
+  if (ascii) {  // line by line, as for a mesh: this reader reads words too, and would shift every point after a line too long
+    const auto start = in.tellg();
+    check_ply_ascii(path, in, header);
+    in.clear();
+    in.seekg(start);
+  }
   for (const auto& e : elements) {
     if (e.name != "vertex") {
       // Elements before the vertices must be skipped; only fixed-size ones can be.
