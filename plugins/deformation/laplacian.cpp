@@ -14,6 +14,7 @@
 // last frame's shape, so nothing drifts over the frames. With `free` (the seed's) only paired vertices carry w, and each new pair set
 // refactors the values.
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
 #include <future>
 #include <stdexcept>
@@ -63,6 +64,36 @@ SpMat normalised_laplacian(const Mesh& F, bool cotan) {
   return L;
 }
 
+// LᵀL, with every diagonal entry in its pattern (L: square). Column j is the sum over the rows i
+// that L's column j touches of L_ij times row i; one column at a time, into a dense accumulator.
+// Eigen's general sparse product took 4 times as long at 9.4k vertices and 7 times at 148k.
+SpMat gram(const SpMat& L) {
+  const SpMat Lt = L.transpose();  // column i is L's row i
+  const Eigen::Index n = L.cols();
+  std::vector<int> outer(n + 1, 0), inner, rows;
+  std::vector<double> values, sum(n, 0.0);
+  std::vector<Eigen::Index> seen(n, -1);  // the column that last touched each row
+  for (Eigen::Index j = 0; j < n; ++j) {
+    rows.assign(1, static_cast<int>(j));
+    seen[j] = j, sum[j] = 0.0;
+    for (SpMat::InnerIterator a(L, j); a; ++a)
+      for (SpMat::InnerIterator b(Lt, a.row()); b; ++b) {
+        const auto k = b.row();
+        if (seen[k] != j) seen[k] = j, sum[k] = 0.0, rows.push_back(static_cast<int>(k));
+        sum[k] += a.value() * b.value();
+      }
+    std::sort(rows.begin(), rows.end());
+    for (int k : rows) inner.push_back(k), values.push_back(sum[k]);
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  SpMat G(n, n);
+  G.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), G.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), G.innerIndexPtr());
+  std::copy(values.begin(), values.end(), G.valuePtr());
+  return G;
+}
+
 class Laplacian final : public Deformation {
  public:
   explicit Laplacian(const Params& p)
@@ -80,11 +111,9 @@ class Laplacian final : public Deformation {
     const Points PF = F.positions();
     rest_ = PF;
     Ltdelta_ = L.transpose() * (L * Eigen::MatrixXd(PF));
-    SpMat I(F.n_vertices(), F.n_vertices());
-    I.setIdentity();
-    // The identity puts every diagonal entry into the pattern, so changing constraint sets
-    // change values only and the symbolic analysis stays valid.
-    const SpMat LtL = SpMat(L.transpose() * L) + 0.0 * I;
+    // Every diagonal entry is in the pattern, so changing constraint sets change values only
+    // and the symbolic analysis stays valid.
+    const SpMat LtL = gram(L);
     // The two systems share a pattern, and so one analysis (the ordering is most of its cost).
     system_.analyse(LtL);
     if (hold_) warm_.analyse_like(system_, LtL);
