@@ -2,9 +2,11 @@
 // Exit codes: 0 success, 2 bad usage or input, 1 internal failure, 130 cancelled (Ctrl-C).
 #include <dlfcn.h>
 #include <malloc.h>
+#include <sys/mman.h>
 #include <unistd.h>
 #include <omp.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -82,9 +84,27 @@ void return_environment_slot() {
 // there, and the next allocation faults every page in again, zeroed: that was a sixth of a
 // fit's CPU time, as system time. The heap now keeps what it has grown to (a run's peak, which
 // it reaches anyway), and large blocks come from it rather than from fresh mappings.
+//
+// Even so, the first touch of each 4 KiB page faults, and on this kind of virtual machine a
+// fault is dear: 11k of them were 40% of a shared c01 fit's CPU time. So the heap reserves
+// 1 GiB of address space up front (untouched, it costs no memory) and asks for transparent
+// huge pages there, where the kernel gives them on request ("madvise" mode, Debian's default):
+// one fault per 2 MiB. One arena for every thread, so that the threads' blocks come from it
+// too. A larger run's heap grows past the reserve in ordinary pages. MIMIC_NO_THP=1 turns this
+// off, to compare.
 void keep_heap() {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  if (std::getenv("MIMIC_NO_THP")) return;
+  constexpr uintptr_t kReserve = uintptr_t{1} << 30, kHugePage = uintptr_t{2} << 20;
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_TOP_PAD, static_cast<int>(kReserve));
+  const auto before = reinterpret_cast<uintptr_t>(sbrk(0));
+  void* volatile grow = malloc(1 << 20);  // more than the heap has free: it grows by this and the pad
+  free(grow);
+  const auto after = reinterpret_cast<uintptr_t>(sbrk(0));
+  const uintptr_t from = (before + kHugePage - 1) & ~(kHugePage - 1);
+  if (after > from) madvise(reinterpret_cast<void*>(from), after - from, MADV_HUGEPAGE);
 }
 
 int main(int argc, char** argv) {
