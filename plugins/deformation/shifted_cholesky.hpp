@@ -59,8 +59,8 @@ class ShiftedCholesky {
   ShiftedCholesky& operator=(const ShiftedCholesky&) = delete;
 
   // A: n x n, symmetric positive semi-definite, every diagonal entry in its pattern (add 0 * I
-  // where one may be missing). The fill-reducing ordering is CHOLMOD's own choice (AMD, and
-  // METIS where AMD's fill is poor), or `ordering` (a permutation of 0..n-1) when given.
+  // where one may be missing). The fill-reducing ordering is AMD's (METIS' for the largest
+  // systems), or `ordering` (a permutation of 0..n-1) when given.
   void analyse(SpMat A, const std::vector<int>* ordering = nullptr) {
     set_matrix(std::move(A));
     const SerialOpenMP serial;
@@ -72,12 +72,14 @@ class ShiftedCholesky {
       common_.method[0].ordering = CHOLMOD_GIVEN;
       factor_ = cholmod_analyze_p(&view, const_cast<int*>(ordering->data()), nullptr, 0, &common_);
     } else {
-      // CHOLMOD's default tries AMD, and METIS too where AMD's ordering needs many flops per
-      // entry of the factor (fl/lnz >= 500). On mesh energies that happens from about 100k
-      // vertices on (the shared faces: AMD chosen at 9.4k and 37k, METIS at 148k, with 2.2 times
-      // fewer flops), so there METIS runs alone: the same ordering without AMD's analysis first.
-      common_.nmethods = 0;
-      if (A_.rows() >= kMetisAlone) common_.nmethods = 1, common_.method[0].ordering = CHOLMOD_METIS;
+      // One ordering, not CHOLMOD's default (AMD, then METIS too where AMD's needs many flops
+      // per entry of the factor, and the better of the two). On mesh energies METIS' ordering
+      // costs more than the flops it saves, up to a few hundred thousand vertices: at 148k (LᵀL
+      // of the shared faces, subdivided) AMD's analysis took 0.2 s and a factorisation 1.9 s,
+      // METIS' 1.4-1.8 s and 1.4 s. At 592k the two are about even in time (1.3 + 13 s against
+      // 8 + 10 s), but AMD's factor takes 1 GB to METIS' 0.7: from kMetisFrom rows, METIS.
+      common_.nmethods = 1;
+      common_.method[0].ordering = A_.rows() >= kMetisFrom ? CHOLMOD_METIS : CHOLMOD_AMD;
       factor_ = cholmod_analyze(&view, &common_);
     }
     if (!factor_) throw std::runtime_error("ShiftedCholesky: CHOLMOD's analysis failed (out of memory?)");
@@ -147,7 +149,7 @@ class ShiftedCholesky {
     }
   }
 
-  static constexpr Eigen::Index kMetisAlone = 100000;  // rows
+  static constexpr Eigen::Index kMetisFrom = 300000;  // rows
   SpMat A_;
   Eigen::VectorXd base_diag_;
   std::vector<int> diag_idx_;  // where each diagonal entry sits in A_'s values
