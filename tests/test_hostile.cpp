@@ -93,8 +93,33 @@ TEST_CASE("hostile: OFF and OM headers claiming absurd counts are refused before
   expect_error(c.args("-r " + off), off + ": the OFF header's first line must be 'OFF' alone; put the vertex and face counts on the next line", c.out);
   // OpenMesh loops as often as a face's count says (tests/regress/mesh/off_face_count_huge).
   write_file(off, "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n99999999999999 0 1 2\n3 1 3 2\n");
-  expect_error(c.args("-r " + off), off + ": face 0 says it has 99999999999999 corners and its line has 3 words after the count",
+  expect_error(c.args("-r " + off), off + ": line 7: face 0 says it has 99999999999999 corners and its line has 3 words after the count",
                c.out);
+  // OpenMesh reads the rest as a stream of words: a vertex line of one number made it take the
+  // next line's for it, and a face's count from the middle of another face, 0444...4, which it
+  // looped on 4294967295 times (tests/regress/mesh/off_vertex_line_short).
+  write_file(off, "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1\n1 1 0\n3 0 1 2\n3 1 3 2\n");
+  expect_error(c.args("-r " + off), off + ": line 5: vertex 2 has 2 numbers where it needs 3 (x y z), one vertex a line", c.out);
+  auto error = [&](const std::string& text) {
+    write_file(off, text);
+    const std::string m = mimic::test::input_error_of([&] { mimic::read_mesh(off); });
+    return m.substr(m.find(": ") + 2);
+  };
+  const std::string v = "0 0 0\n1 0 0\n0 1 0\n1 1 0\n";
+  CHECK(error("OFF\n4 2\n" + v + "3 0 1 2\n3 1 3 2\n") ==
+        "line 2: the OFF counts line is '4 2', not '<vertices> <faces> <edges>', three whole numbers alone");
+  CHECK(error("OFF\n4 2 0 1\n" + v + "3 0 1 2\n3 1 3 2\n").find("line 2: the OFF counts line is") == 0);
+  CHECK(error("OFF\n4 2 0\n0 0 0\n1 nan 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n") ==
+        "line 4: vertex 1: 'nan' is not a number (a finite float)");
+  CHECK(error("OFF\n4 2 0\n" + v + "3 0 1.5 2\n3 1 3 2\n") == "line 7: face 0: '1.5' is not a vertex index");
+  // A face's colour OpenMesh reads apart in COFF only: in OFF, as the next face's count.
+  CHECK(error("OFF\n4 2 0\n" + v + "3 0 1 2 255 0 0\n3 1 3 2 255 0 0\n") ==
+        "line 7: face 0 has 3 words after its 3 corners (a face's colour needs COFF)");
+  write_file(off, "COFF\n4 2 0\n" + v + "3 0 1 2 255 0 0\n\n3 1 3 2 255 0 0\n");
+  CHECK(mimic::read_mesh(off).n_faces() == 2);
+  // Cut short, it reads a face's count from nothing, and loops as often as the one before said.
+  CHECK(error("OFF\n4 2 0\n" + v + "3 0 1 2\n") == "the header claims 2 faces and the file ends after 1 (truncated?)");
+  CHECK(error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n").find("the header claims") == 0);
   write_file(off, "OFF BINARY\n");
   expect_error(c.args("-r " + off), off + ": binary OFF is not supported", c.out);
   const std::string om = c.dir + "/huge.om";

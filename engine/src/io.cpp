@@ -203,7 +203,37 @@ struct PlyHeader {
   bool openmesh_binary_start = false;
 };
 
-bool ply_blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
+// White space as a stream's >> skips it (the C locale's).
+bool blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
+
+// The lines of a text as a reader of words sees them: blank lines skipped, each other split
+// into words at white space, numbered on from `number` (the lines before it).
+struct WordLines {
+  std::istream& in;
+  long number;
+  std::string line;
+  std::vector<std::string_view> words;
+  bool next() {  // false at the end
+    while (std::getline(in, line)) {
+      ++number;
+      words.clear();
+      for (size_t i = 0; i < line.size();) {
+        while (i < line.size() && blank(line[i])) ++i;
+        const size_t from = i;
+        while (i < line.size() && !blank(line[i])) ++i;
+        if (i > from) words.emplace_back(line.data() + from, i - from);
+      }
+      if (!words.empty()) return true;
+    }
+    return false;
+  }
+};
+
+// "1 value", "2 values".
+std::string count_of(size_t n, const std::string& what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
+
+// A word of a file in a message: at most 20 characters of it.
+std::string quote(std::string_view w) { return "'" + std::string(w.substr(0, 20)) + (w.size() > 20 ? "...'" : "'"); }
 
 // The header, `in` left at the first byte after end_header. Every element's count is checked
 // against the limits and against the bytes left (each property takes at least 2 bytes in
@@ -282,7 +312,7 @@ PlyHeader read_ply_header(const std::string& path, std::istream& in) {
       // tests/regress/mesh/ply_unknown_header_line), so every line is one of the PLY's own.
       input_error(path, "PLY header line '" + line + "' is none of format, element, property, comment, obj_info, end_header");
     }
-    previous_word = word, previous_cr = cr, previous_ends_at_word = !line.empty() && !ply_blank(line.back());
+    previous_word = word, previous_cr = cr, previous_ends_at_word = !line.empty() && !blank(line.back());
   }
   if (h.format.empty()) input_error(path, "PLY header has no format line");
   if (!in) input_error(path, "PLY header has no end_header");
@@ -349,24 +379,8 @@ bool ply_ascii_value(const std::string& t, std::string_view w, long long* n = nu
 // values made it read a face's count from a coordinate, -1.000000, as 4294967295, and grow a
 // list of that many vertices (fuzz_cloud: tests/regress/cloud/ply_vertex_line_long).
 void check_ply_ascii(const std::string& path, std::istream& in, const PlyHeader& h) {
-  long line_no = h.lines;
-  std::string line;
-  std::vector<std::string_view> words;
-  auto next_line = [&] {  // the next line with a word, split into words
-    while (std::getline(in, line)) {
-      ++line_no;
-      words.clear();
-      for (size_t i = 0; i < line.size();) {
-        while (i < line.size() && ply_blank(line[i])) ++i;
-        const size_t from = i;
-        while (i < line.size() && !ply_blank(line[i])) ++i;
-        if (i > from) words.emplace_back(line.data() + from, i - from);
-      }
-      if (!words.empty()) return true;
-    }
-    return false;
-  };
-  auto quote = [](std::string_view w) { return "'" + std::string(w.substr(0, 20)) + (w.size() > 20 ? "...'" : "'"); };
+  WordLines lines{in, h.lines, {}, {}};
+  const std::vector<std::string_view>& words = lines.words;
   long long total = 0;
   std::string claims;
   for (const auto& e : h.elements) {
@@ -376,10 +390,10 @@ void check_ply_ascii(const std::string& path, std::istream& in, const PlyHeader&
     for (const auto& p : e.props)
       layout += (layout.empty() ? "" : " ") + (p.count_type.empty() ? p.name : "<count> <" + p.name + "...>");
     for (long i = 0; i < e.count; ++i) {
-      if (!next_line())
+      if (!lines.next())
         input_error(path, "the header claims " + std::to_string(e.count) + " '" + e.name + "' elements and the file ends after " +
                               std::to_string(i) + " (truncated?)");
-      const std::string where = "line " + std::to_string(line_no) + ": '" + e.name + "' " + std::to_string(i);
+      const std::string where = "line " + std::to_string(lines.number) + ": '" + e.name + "' " + std::to_string(i);
       size_t at = 0;
       auto value = [&](const PlyProperty& p) {
         if (!ply_ascii_value(p.type, words[at]))
@@ -389,7 +403,7 @@ void check_ply_ascii(const std::string& path, std::istream& in, const PlyHeader&
       };
       for (const auto& p : e.props) {
         if (at == words.size())
-          input_error(path, where + " has " + std::to_string(words.size()) + " values and ends before its '" + p.name +
+          input_error(path, where + " has " + count_of(words.size(), "value") + " and ends before its '" + p.name +
                                 "' (one element a line: '" + layout + "')");
         if (p.count_type.empty()) {
           value(p);
@@ -410,12 +424,12 @@ void check_ply_ascii(const std::string& path, std::istream& in, const PlyHeader&
         for (long long k = 0; k < n; ++k) value(p);
       }
       if (at != words.size())
-        input_error(path, where + " has " + std::to_string(words.size()) + " values where its properties take " +
+        input_error(path, where + " has " + count_of(words.size(), "value") + " where its properties take " +
                               std::to_string(at) + " (one element a line: '" + layout + "')");
     }
   }
-  if (next_line())
-    input_error(path, "line " + std::to_string(line_no) + ": the file goes on after the " + std::to_string(total) +
+  if (lines.next())
+    input_error(path, "line " + std::to_string(lines.number) + ": the file goes on after the " + std::to_string(total) +
                           " elements its header claims (" + claims + "), one a line");
 }
 
@@ -531,7 +545,7 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
     // "[ST][C][N][4][n]OFF", then "nV nF nE". OpenMesh's reader takes the next two words as
     // the counts, whatever they are: a comment there made it reserve 2e9 vertices (found by
     // fuzz_mesh), and the counts of binary OFF are not checked here, so both are refused.
-    std::string first_line, magic, word, rest;
+    std::string first_line, magic, rest;
     std::getline(in, first_line);
     std::istringstream first(first_line);
     first >> magic;
@@ -549,31 +563,67 @@ long long check_header_counts(const std::string& path, const std::string& ext) {
       if (rest == "BINARY") input_error(path, "binary OFF is not supported (use ASCII OFF, OBJ or PLY)");
       input_error(path, "the OFF header's first line must be '" + magic + "' alone; put the vertex and face counts on the next line");
     }
-    long long nv = 0, nf = 0;
-    in >> word;
-    if (!(std::istringstream(word) >> nv) || !(in >> nf))
+    // OpenMesh's reader reads the rest as a stream of words, not lines: the three counts; then
+    // for each vertex three coordinates (and three normals in NOFF), which may run onto the
+    // next line, and the rest of their line apart (colours, texture coordinates); then for each
+    // face its count and that many indices, and only in COFF the rest of their line apart. A
+    // word too many or too few, or one it reads only a part of, shifts what follows onto other
+    // values: it took a face's count from the middle of another face (fuzz_mesh:
+    // tests/regress/mesh/off_vertex_line_short) and looped 4294967295 times. And where it
+    // cannot read a count at all it loops as often as the one before said. So every line is
+    // checked as it will read it: a line for each, as many as the counts say.
+    WordLines lines{in, 1, {}, {}};
+    const std::vector<std::string_view>& words = lines.words;
+    auto whole = [](std::string_view w, long long& n) {  // a whole number unsigned int holds, as OpenMesh reads them
+      if (w.empty() || w.size() > 10 || w.find_first_not_of("0123456789") != std::string_view::npos) return false;
+      std::from_chars(w.data(), w.data() + w.size(), n);
+      return n <= std::numeric_limits<uint32_t>::max();
+    };
+    long long nv = 0, nf = 0, ne = 0;
+    if (!lines.next() || !(std::istringstream(std::string(words[0])) >> nv) || words.size() < 2 ||
+        !(std::istringstream(std::string(words[1])) >> nf))
       input_error(path, "the OFF header has no vertex and face counts after '" + magic +
                             "' (a comment there is not supported)");
     // A vertex takes at least "0 0 0\n", a face "3 0 1 2\n".
     require_count(path, "vertices", nv, kMaxVertices, 6, bytes);
     require_count(path, "faces", nf, kMaxFaces, 8, bytes - 6 * nv);
-    // OpenMesh's reader loops as often as a face's count says, as the ASCII PLY reader does
-    // (fuzz_mesh: tests/regress/mesh/off_face_count_huge): a face's count must be a number
-    // its line has that many indices for (what follows them, a colour, is the reader's).
-    std::string line;
-    std::getline(in, line);  // the rest of the counts' line
-    for (long long v = 0; v < nv && std::getline(in, line);)
-      if (line.find_first_not_of(" \t\r") != std::string::npos) ++v;
-    for (long long f = 0; f < nf && std::getline(in, line);) {
-      std::istringstream ls(line);
-      std::string count;
-      if (!(ls >> count)) continue;
-      long long left = 0;
-      for (std::string w; ls >> w;) ++left;
-      if (count.find_first_not_of("0123456789") != std::string::npos || count.size() > 9 || std::stoll(count) > left)
-        input_error(path, "face " + std::to_string(f) + " says it has " + count.substr(0, 20) + " corners and its line has " +
+    if (words.size() != 3 || !whole(words[0], nv) || !whole(words[1], nf) || !whole(words[2], ne))
+      input_error(path, "line " + std::to_string(lines.number) + ": the OFF counts line is '" + lines.line.substr(0, 40) +
+                            "', not '<vertices> <faces> <edges>', three whole numbers alone");
+    const bool normals = magic.find('N') != std::string::npos, coff = magic.find('C') != std::string::npos;
+    const size_t coordinates = normals ? 6 : 3;
+    for (long long v = 0; v < nv; ++v) {
+      if (!lines.next())
+        input_error(path, "the header claims " + std::to_string(nv) + " vertices and the file ends after " +
+                              std::to_string(v) + " (truncated?)");
+      const std::string where = "line " + std::to_string(lines.number) + ": vertex " + std::to_string(v);
+      if (words.size() < coordinates)
+        input_error(path, where + " has " + count_of(words.size(), "number") + " where it needs " +
+                              std::to_string(coordinates) + (normals ? " (x y z nx ny nz)" : " (x y z)") + ", one vertex a line");
+      for (size_t k = 0; k < coordinates; ++k)
+        if (!ply_ascii_value("float", words[k]))
+          input_error(path, where + ": " + quote(words[k]) + " is not a number (a finite float)");
+    }
+    for (long long f = 0; f < nf; ++f) {
+      if (!lines.next())
+        input_error(path, "the header claims " + std::to_string(nf) + " faces and the file ends after " +
+                              std::to_string(f) + " (truncated?)");
+      const std::string where = "line " + std::to_string(lines.number) + ": face " + std::to_string(f);
+      const std::string_view count = words[0];
+      const size_t left = words.size() - 1;
+      long long n = 0;
+      if (count.find_first_not_of("0123456789") != std::string_view::npos || count.size() > 9 ||
+          (n = std::stoll(std::string(count))) > static_cast<long long>(left))
+        input_error(path, where + " says it has " + std::string(count.substr(0, 20)) + " corners and its line has " +
                               std::to_string(left) + " words after the count");
-      ++f;
+      for (long long k = 1; k <= n; ++k) {
+        long long index = 0;
+        if (!whole(words[k], index)) input_error(path, where + ": " + quote(words[k]) + " is not a vertex index");
+      }
+      // What follows the indices, a colour, OpenMesh reads apart in COFF, and as the next face otherwise.
+      if (!coff && static_cast<long long>(left) != n)
+        input_error(path, where + " has " + count_of(left - n, "word") + " after its " + count_of(n, "corner") +
+                              " (a face's colour needs COFF)");
     }
     return nf;
   } else if (ext == ".om") {
