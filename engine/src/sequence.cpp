@@ -9,7 +9,9 @@
 #include <fstream>
 #include <map>
 
+#include "mimic/depth.hpp"
 #include "mimic/error.hpp"
+#include "mimic/io.hpp"
 #include "mimic/metrics.hpp"
 #include "mimic/point_index.hpp"
 #include "report_json.hpp"
@@ -127,6 +129,100 @@ static std::vector<double> heights_above(const Points& P, const Target& T, doubl
   return h;
 }
 
+// A depth frame's points and normals, denoised. A depth camera's noise is fresh in every pixel
+// (about 1.3 mm at 0.7 m for a Kinect-like one, against a pixel spacing of about as much), so
+// the grid's normals, from the neighbouring pixels alone, point almost anywhere, and every pair
+// of a fit pulls its vertex toward one noisy point along one such normal. Here each valid pixel
+// gets a plane, z = a + b du + c dv, fitted by least squares to the valid pixels of the
+// (2r + 1)^2 window around it whose depth lies within a slope of 3 of its own (a depth edge, the
+// chin over the neck, is not smoothed across); the plane's depth at the pixel (a) and its slopes
+// (b, c) give the point and its normal. A plane is unbiased on a slope and at a hole's edge,
+// where a window's mean is not; on a curved patch it is off by the curvature times the window's
+// spread, which is the same in every frame and in the neutral view, so it cancels in the motion.
+// Points, order and borders are depth_to_target's, so a stride or a roi keeps its meaning.
+Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const DepthOptions& opt, int r,
+                             const std::string& source) {
+  Target T = depth_to_target(image, cam, opt, source);
+  if (r <= 0) return T;
+  const int W = image.width, H = image.height;
+  int u0 = 0, v0 = 0, u1 = W, v1 = H;
+  if (opt.roi[0] || opt.roi[1] || opt.roi[2] || opt.roi[3]) u0 = opt.roi[0], v0 = opt.roi[1], u1 = opt.roi[2], v1 = opt.roi[3];
+  const int st = opt.stride;
+  // The depths in metres, 0 where depth_to_target sees none.
+  std::vector<float> zb(static_cast<size_t>(W) * H, 0.0f);
+  std::vector<std::pair<int, int>> pix;  // depth_to_target's points, in raster order of its lattice
+  pix.reserve(T.size());
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u) {
+      const double z = image.at(u, v) * cam.depth_scale;
+      if (!(z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)) continue;
+      zb[static_cast<size_t>(v) * W + u] = static_cast<float>(z);
+      if ((u - u0) % st == 0 && (v - v0) % st == 0) pix.emplace_back(u, v);
+    }
+  if (static_cast<int>(pix.size()) != T.size()) return T;  // not depth_to_target's lattice: leave it
+  const int n = T.size();
+  for (int j = 0; j < n; ++j) {
+    const int u = pix[j].first, v = pix[j].second;
+    const double zc = zb[static_cast<size_t>(v) * W + u];
+    const double tol = 3.0 * r * zc / cam.fx;  // a slope of 3 over the window's half-width
+    // Sums over the window's accepted pixels of (1, du, dv)(1, du, dv)^T and z (1, du, dv), z
+    // relative to zc (float sums would lose the millimetres).
+    double s0 = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, sz = 0, suz = 0, svz = 0;
+    for (int dv = std::max(-r, v0 - v); dv <= std::min(r, v1 - 1 - v); ++dv) {
+      const float* row = zb.data() + static_cast<size_t>(v + dv) * W + u;
+      for (int du = std::max(-r, u0 - u); du <= std::min(r, u1 - 1 - u); ++du) {
+        const float zf = row[du];
+        if (zf == 0.0f) continue;
+        const double z = zf - zc;
+        if (std::abs(z) > tol) continue;
+        s0 += 1, su += du, sv += dv, suu += du * du, svv += dv * dv, suv += du * dv;
+        sz += z, suz += du * z, svz += dv * z;
+      }
+    }
+    Vec3 c(0, 0, 0);
+    bool fitted = false;
+    Eigen::Matrix3d M;
+    M << s0, su, sv, su, suu, suv, sv, suv, svv;
+    if (s0 >= 6 && M.determinant() > 1e-3 * s0 * s0 * s0) {  // not a line of pixels, nor a few
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(M);
+      const Vec3 x = ldlt.solve(Vec3(sz, suz, svz));
+      if (ldlt.info() == Eigen::Success && x.allFinite() && std::abs(x[0]) <= tol) c = x, fitted = true;
+    }
+    const double z = zc + c[0];
+    const Vec3 ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+    const Vec3 p = z * ray;
+    // The surface's tangents at the pixel: d/du and d/dv of z(u, v) ray(u, v).
+    const Vec3 tu = c[1] * ray + Vec3(z / cam.fx, 0, 0), tv = c[2] * ray + Vec3(0, z / cam.fy, 0);
+    Vec3 nrm = tu.cross(tv);
+    const Vec3 toward_camera = -p.normalized();
+    if (!fitted || !(nrm.norm() > 0) || !nrm.allFinite()) nrm = T.normals.row(j).transpose();
+    else nrm.normalize();
+    if (nrm.dot(toward_camera) < 0) nrm = -nrm;
+    T.points.row(j) = p.transpose();
+    T.normals.row(j) = nrm.transpose();
+  }
+  return T;
+}
+
+// read_view, with a depth image's points denoised (smoothed_depth_target) over `r` pixels.
+static void read_smoothed_view(const JobOptions& opt, Target& T, BasePoints& base, int r) {
+  if (r <= 0 || extension(opt.target) != ".png") return read_view(opt, T, base);
+  const Camera cam = read_camera(opt.camera);
+  const DepthImage image = read_depth_png(opt.target);
+  T = smoothed_depth_target(image, cam, opt.depth, r, opt.target);
+  Eigen::MatrixX2d pixels;
+  read_target_base(opt.base_target, base, &pixels);
+  for (int l = 0; l < pixels.rows(); ++l) {
+    if (!pixels.row(l).allFinite()) continue;
+    const double u = pixels(l, 0), v = pixels(l, 1);
+    if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5)
+      input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
+                                       std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
+                                       std::to_string(cam.height) + " image");
+    if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
+  }
+}
+
 // Whether the frame `T` (aligned onto the neutral view) shows the face as `neutral` does around
 // every row of `at` (F's frame; NaN rows skipped): within `radius` of it, the mean distance of
 // T's points from `neutral` along its normals is within 4 standard errors of zero, plus `floor`
@@ -176,6 +272,10 @@ struct SequenceTracker::State {
   // noisy planes is biased. (R0 is smooth but covers only the face, which the expression moves:
   // aligning onto it measured worse once the expression starts.)
   Target surface;
+  // The same from the neutral view's pixels as read, for telling frames at rest
+  // (rest_base_points): at_rest's standard error takes the points' noise as independent, which
+  // denoised points are not. Only while the tracker is built.
+  Target raw_surface;
   std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
@@ -249,6 +349,19 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
 
   State& s = *s_;
   s.neutral = load_inputs(nj);
+  const bool smooth = opt_.depth_smooth > 0 && extension(nj.target) == ".png";
+  if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
+    s.raw_surface.points = s.neutral.T.points;
+    s.raw_surface.on_border = s.neutral.T.on_border;
+    s.raw_surface.estimate_normals(40, s.neutral.alignment.transform.translation);
+  }
+  if (smooth) {
+    // The neutral view denoised as every frame is (read_smoothed_view), in the same place.
+    Target T = smoothed_depth_target(read_depth_png(nj.target), read_camera(nj.camera), nj.depth, opt_.depth_smooth, nj.target);
+    const Similarity& S = s.neutral.alignment.transform;
+    if (nj.align != "none") T.transform(S.scale, S.rotation, S.translation);
+    s.neutral.T = std::move(T);
+  }
   const Mesh& F = s.neutral.F;
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
   s.R1 = s.R0;
@@ -293,7 +406,7 @@ void SequenceTracker::rest_base_points() {
   State& s = *s_;
   const BasePoints& nb = s.neutral.base;
   if (opt_.job.has_neutral()) return;
-  const double spacing = s.surface.spacing();
+  const double spacing = (s.raw_surface.size() ? s.raw_surface : s.surface).spacing();
   Points sum = Points::Zero(nb.size(), 3);
   Eigen::VectorXd count = Eigen::VectorXd::Zero(nb.size());
   auto add = [&](const BasePoints& b, const Similarity& pose) {
@@ -305,13 +418,14 @@ void SequenceTracker::rest_base_points() {
   for (int dir : {1, -1})
     for (int j = n0 + dir; j >= 0 && j < n && std::abs(j - n0) <= reach; j += dir) {
       FrameReport r;
-      const Posed f = pose_frame(j, opt_.icp, r);
-      if (!at_rest(f.T, s.surface, nb.target, 4 * spacing, 0.2 * spacing)) break;
+      const Posed f = pose_frame(j, opt_.icp, r, s.raw_surface.size() == 0);
+      if (!at_rest(f.T, s.raw_surface.size() ? s.raw_surface : s.surface, nb.target, 4 * spacing, 0.2 * spacing)) break;
       add(f.b, f.pose);
       s.rest_frames.push_back(j);
       s.rest_pose[j] = f.pose;
     }
   std::sort(s.rest_frames.begin(), s.rest_frames.end());
+  s.raw_surface = Target{};
   for (int l = 0; l < nb.size(); ++l)
     if (count[l] > 0 && nb.ref_vertex[l] >= 0) s.base_shift.row(l) = s.R0.row(nb.ref_vertex[l]) - sum.row(l) / count[l];
 }
@@ -375,7 +489,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   return out;
 }
 
-SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameReport& r) {
+SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameReport& r, bool smooth) {
   State& s = *s_;
   auto t0 = Clock::now();
   JobOptions v = opt_.job;
@@ -383,7 +497,7 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
   v.base_target = opt_.base_frames[i];
   Posed f;
   f.b = s.ref_side;
-  read_view(v, f.T, f.b);
+  read_smoothed_view(v, f.T, f.b, smooth ? opt_.depth_smooth : 0);
   if (f.b.target.rows() != f.b.size())
     input_error(v.base_target, "holds " + std::to_string(f.b.target.rows()) + " base points, but " +
                                    opt_.job.base_reference + " has " + std::to_string(f.b.size()));
@@ -494,6 +608,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["pipeline"] = job.pipeline.str();
   j["transfer"] = job.transfer.str();
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
+                    {"depth_smooth_pixels", opt.depth_smooth},
                     {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}},
                     {"flow", {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
                               {"cutoff_hz", opt.flow_cutoff},

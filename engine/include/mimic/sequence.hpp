@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mimic/depth.hpp"
 #include "mimic/depth_flow.hpp"
 #include "mimic/job.hpp"
 
@@ -27,6 +28,14 @@ std::vector<std::string> list_frames(const std::string& spec, const std::string&
 // motion below the cut-off comes through on time instead of late, as through a causal filter;
 // the price is m frames of look-ahead.
 std::vector<double> low_pass_taps(double cutoff_hz, double fps);
+
+// A depth image as a target, as depth_to_target reads it (the same points, in the same order,
+// with the same borders), each valid pixel's depth and normal taken from the plane fitted by
+// least squares to the valid pixels of the (2r + 1)^2 window around it that lie within a slope
+// of 3 of its own depth: a depth camera's noise is fresh in every pixel, and a plane over a few
+// millimetres of skin averages it out without smoothing across a depth edge. r = 0: as read.
+Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const DepthOptions& opt, int r,
+                             const std::string& source);
 
 // The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
 // laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
@@ -83,6 +92,10 @@ struct SequenceOptions {
   double flow_prior = 0.005;
   double flow_cutoff = 2.0;
   int flow_rounds = 6;
+  // Depth images: each valid pixel's depth and normal from a plane fitted over the
+  // (2r + 1)^2 pixels around it (smoothed_depth_target in sequence.cpp), r = depth_smooth; 0: the
+  // pixels as they are, normals from their neighbours.
+  int depth_smooth = 3;
 };
 
 struct FrameReport {
@@ -123,7 +136,8 @@ class SequenceTracker {
   struct Offsets;
   Offsets fit_frame(int i, FrameReport& report);
   struct Posed;
-  Posed pose_frame(int i, int icp_rounds, FrameReport& report);  // read, and aligned onto the neutral view
+  // Read (its depth denoised unless `smooth` is false), and aligned onto the neutral view.
+  Posed pose_frame(int i, int icp_rounds, FrameReport& report, bool smooth = true);
   void rest_base_points();
   struct State;
   SequenceOptions opt_;
