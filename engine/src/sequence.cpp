@@ -161,10 +161,62 @@ Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const D
     }
   if (static_cast<int>(pix.size()) != T.size()) return T;  // not depth_to_target's lattice: leave it
   const int n = T.size();
+  // Most windows lie whole on the skin: every pixel valid and the depths within `tol` of each
+  // other. Their sums come from box sums over the pixels' bounding box (rows, then columns:
+  // the count, z, du z, dv z, and the least and greatest z), and their plane in closed form;
+  // the others, at holes and depth edges, are summed pixel by pixel below.
+  int bu0 = u1, bu1 = u0, bv0 = v1, bv1 = v0;
+  for (const auto& [u, v] : pix) bu0 = std::min(bu0, u), bu1 = std::max(bu1, u + 1), bv0 = std::min(bv0, v), bv1 = std::max(bv1, v + 1);
+  bu0 = std::max(u0, bu0 - r), bu1 = std::min(u1, bu1 + r), bv0 = std::max(v0, bv0 - r), bv1 = std::min(v1, bv1 + r);
+  const int bw = std::max(0, bu1 - bu0), bh = std::max(0, bv1 - bv0);
+  const size_t bn = static_cast<size_t>(bw) * bh;
+  std::vector<double> rc(bn), rz(bn), ruz(bn), cz(bn), cuz(bn), cvz(bn);
+  std::vector<float> rlo(bn), rhi(bn), clo(bn), chi(bn);
+  std::vector<int> cc(bn);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  for (int v = bv0; v < bv1; ++v) {  // along the rows: sums over u' in [u - r, u + r]
+    const float* row = zb.data() + static_cast<size_t>(v) * W;
+    const size_t o = static_cast<size_t>(v - bv0) * bw;
+    for (int u = bu0; u < bu1; ++u) {
+      double c = 0, z = 0, uz = 0;
+      float lo = kInf, hi = -kInf;
+      for (int du = -r; du <= r; ++du) {
+        const int uu = u + du;
+        if (uu < bu0 || uu >= bu1) continue;
+        const float zf = row[uu];
+        if (zf == 0.0f) continue;
+        c += 1, z += zf, uz += du * static_cast<double>(zf), lo = std::min(lo, zf), hi = std::max(hi, zf);
+      }
+      rc[o + u - bu0] = c, rz[o + u - bu0] = z, ruz[o + u - bu0] = uz, rlo[o + u - bu0] = lo, rhi[o + u - bu0] = hi;
+    }
+  }
+  for (int v = bv0; v < bv1; ++v)  // along the columns
+    for (int u = bu0; u < bu1; ++u) {
+      double c = 0, z = 0, uz = 0, vz = 0;
+      float lo = kInf, hi = -kInf;
+      for (int dv = -r; dv <= r; ++dv) {
+        const int vv = v + dv;
+        if (vv < bv0 || vv >= bv1) continue;
+        const size_t q = static_cast<size_t>(vv - bv0) * bw + (u - bu0);
+        c += rc[q], z += rz[q], uz += ruz[q], vz += dv * rz[q], lo = std::min(lo, rlo[q]), hi = std::max(hi, rhi[q]);
+      }
+      const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
+      cc[q] = static_cast<int>(c), cz[q] = z, cuz[q] = uz, cvz[q] = vz, clo[q] = lo, chi[q] = hi;
+    }
+  const int full = (2 * r + 1) * (2 * r + 1);
+  const double s2 = (2 * r + 1) * (r * (r + 1) * (2 * r + 1) / 3.0);  // the sum of du^2 over a whole window
   for (int j = 0; j < n; ++j) {
     const int u = pix[j].first, v = pix[j].second;
     const double zc = zb[static_cast<size_t>(v) * W + u];
     const double tol = 3.0 * r * zc / cam.fx;  // a slope of 3 over the window's half-width
+    Vec3 c(0, 0, 0);
+    bool fitted = false;
+    const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
+    if (cc[q] == full && chi[q] - zc <= tol && zc - clo[q] <= tol) {
+      // The plane over a whole window: its sums of du, dv and du dv vanish.
+      c = Vec3(cz[q] / full - zc, cuz[q] / s2, cvz[q] / s2);
+      fitted = true;
+    } else {
     // Sums over the window's accepted pixels of (1, du, dv)(1, du, dv)^T and z (1, du, dv), z
     // relative to zc (float sums would lose the millimetres).
     double s0 = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, sz = 0, suz = 0, svz = 0;
@@ -179,14 +231,13 @@ Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const D
         sz += z, suz += du * z, svz += dv * z;
       }
     }
-    Vec3 c(0, 0, 0);
-    bool fitted = false;
     Eigen::Matrix3d M;
     M << s0, su, sv, su, suu, suv, sv, suv, svv;
-    if (s0 >= 6 && M.determinant() > 1e-3 * s0 * s0 * s0) {  // not a line of pixels, nor a few
-      const Eigen::LDLT<Eigen::Matrix3d> ldlt(M);
-      const Vec3 x = ldlt.solve(Vec3(sz, suz, svz));
-      if (ldlt.info() == Eigen::Success && x.allFinite() && std::abs(x[0]) <= tol) c = x, fitted = true;
+    const double det = M.determinant();
+    if (s0 >= 6 && det > 1e-3 * s0 * s0 * s0) {  // not a line of pixels, nor a few
+      const Vec3 x = M.inverse() * Vec3(sz, suz, svz);
+      if (x.allFinite() && std::abs(x[0]) <= tol) c = x, fitted = true;
+    }
     }
     const double z = zc + c[0];
     const Vec3 ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
