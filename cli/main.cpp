@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <malloc.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #include <omp.h>
 
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -90,12 +92,17 @@ void return_environment_slot() {
 // 1 GiB of address space up front (untouched, it costs no memory) and asks for transparent
 // huge pages there, where the kernel gives them on request ("madvise" mode, Debian's default):
 // one fault per 2 MiB. One arena for every thread, so that the threads' blocks come from it
-// too. A larger run's heap grows past the reserve in ordinary pages. MIMIC_NO_THP=1 turns this
-// off, to compare.
+// too. A larger run's heap grows past the reserve in ordinary pages. Under a limit on address
+// space or data (ulimit -v, -d) the reserve would count against it, so there is none; and
+// MIMIC_NO_THP=1 turns it off, to compare.
 void keep_heap() {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   if (std::getenv("MIMIC_NO_THP")) return;
+  for (int limit : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit r{};
+    if (getrlimit(limit, &r) != 0 || r.rlim_cur != RLIM_INFINITY) return;
+  }
   constexpr uintptr_t kReserve = uintptr_t{1} << 30, kHugePage = uintptr_t{2} << 20;
   mallopt(M_ARENA_MAX, 1);
   mallopt(M_TOP_PAD, static_cast<int>(kReserve));
@@ -146,12 +153,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (g.threads > 0) omp_set_num_threads(g.threads);
-  // The one place errors become exit codes: bad input 2, anything else 1.
+  // The one place errors become exit codes: bad input 2, anything else 1. An input too large for
+  // the memory there is (or a ulimit) is the input's problem, not mimic's: 2, with no output
+  // written, as for any other refused input.
   auto guarded = [](auto&& run) -> int {
     try {
       return run();
     } catch (const InputError& e) {
       std::cerr << "mimic: error: " << e.what() << "\n";
+      return 2;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "mimic: error: out of memory: the inputs need more memory than this process may use\n";
       return 2;
     } catch (const std::exception& e) {
       std::cerr << "mimic: internal error: " << e.what() << "\n";

@@ -164,6 +164,33 @@ TEST_CASE("hostile: an OBJ or XYZ larger than 4 GiB is refused before it is read
   }
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;  // its shadow memory cannot live under ulimit -v
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+TEST_CASE("hostile: an input that needs more memory than the process may have is one message, exit 2, no output" *
+          doctest::skip(kAddressSanitizer)) {
+  const Case c;
+  // 40 million vertices are within the reader's limits, and the file holds their bytes (sparse:
+  // no disk is used), but not within 1.5 GB of address space.
+  const std::string ply = c.dir + "/big.ply";
+  const std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex 40000000\nproperty float x\n"
+                             "property float y\nproperty float z\nend_header\n";
+  write_file(ply, header);
+  std::filesystem::resize_file(ply, header.size() + 40000000LL * 12);
+  const std::string args = c.args();
+  const auto r = mimic::test::run_mimic("-q transfer -r " + ply + args.substr(args.find(" -t ")),
+                                        "sh -c 'ulimit -v 1500000; exec \"$0\" \"$@\"'");
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, "mimic: error: out of memory"));
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  CHECK_FALSE(mimic::test::exists(c.out));
+  std::filesystem::remove(ply);
+}
+
 TEST_CASE("hostile: a PLY header line that is not PLY (an element without a count or with a negative one, a property "
           "without a name or of an unknown type, a format or keyword PLY does not have) is refused") {
   const Case c;
