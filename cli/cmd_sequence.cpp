@@ -98,7 +98,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--flow-rounds", st->seq.flow_rounds, "point-to-plane rounds of the flow a frame")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--flow-cutoff", st->seq.flow_cutoff,
-                  "cut-off of the zero-phase low-pass on the flow's slide over time, Hz (its own: the flow is noisier than the fit)")
+                  "cut-off of the zero-phase low-pass on the flow's slide over time, Hz (its own: lower it for depth noisier than the denoised frames)")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--depth-smooth", st->seq.depth_smooth,
                   "depth frames: each pixel's depth and normal from a plane fitted over this many pixels either side (0: as read)")

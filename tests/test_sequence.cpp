@@ -569,12 +569,13 @@ TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with
   const GlbAnimation glb = read_glb_animation(dir + "/out/A.glb");
   CHECK(glb.fps == 30.0);
   REQUIRE(glb.frames.size() == n);
-  // The depth flow runs by default, with its own low-pass over time, and looks further ahead
-  // than the fit's (12 frames at 2 Hz against 6 at 4 Hz).
+  // The depth is denoised and the depth flow runs by default, with its own low-pass over
+  // time, at the fit's cut-off (4 Hz, 6 frames ahead) on the denoised depth.
   const nlohmann::json flow = nlohmann::json::parse(test::read_file(dir + "/out/sequence.json"))["per_frame"];
+  CHECK(flow["depth_smooth_pixels"].get<int>() == 3);
   CHECK(flow["flow"]["nodes"].get<int>() > 100);
-  CHECK(flow["flow"]["cutoff_hz"].get<double>() == 2.0);
-  CHECK(flow["low_pass"]["look_ahead_frames"].get<int>() == 12);
+  CHECK(flow["flow"]["cutoff_hz"].get<double>() == 4.0);
+  CHECK(flow["low_pass"]["look_ahead_frames"].get<int>() == 6);
   const Mesh F = read_mesh(root + "/A_neutral.obj");
   const auto own = self_intersecting_pairs(F.faces(), F.positions());
   const std::set<std::pair<int, int>> allowed(own.begin(), own.end());

@@ -87,10 +87,12 @@ struct SequenceOptions {
   // its node spacing rather than the transfer's 10 edges (the nodes already set its scale),
   // and over time at `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred
   // of the frame's noisy points, and in a direction where its patch is nearly flat the depth
-  // noise comes through amplified, fresh in every frame.
+  // noise comes through amplified, fresh in every frame. On the denoised depth (depth_smooth)
+  // it needs no lower cut-off than the fit's own 4 Hz (at 2 Hz, which the raw pixels needed,
+  // it trimmed speech); the option is kept for depth that is noisier still.
   double flow_spacing = 4;
   double flow_prior = 0.005;
-  double flow_cutoff = 2.0;
+  double flow_cutoff = 4.0;
   int flow_rounds = 6;
   // Depth images: each valid pixel's depth and normal from a plane fitted over the
   // (2r + 1)^2 pixels around it (smoothed_depth_target in sequence.cpp), r = depth_smooth; 0: the
