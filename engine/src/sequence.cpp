@@ -328,6 +328,7 @@ struct SequenceTracker::State {
   // denoised points are not. Only while the tracker is built.
   Target raw_surface;
   std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
+  Triangles faces;                            // F's
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
   PointIndex head;  // F's vertices: which target points are on or near the head
@@ -434,7 +435,8 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
     s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   }
   const Points& P = s.P0 = F.positions();
-  s.allowed = self_intersecting_pairs(F.faces(), P);
+  s.faces = F.faces();
+  s.allowed = self_intersecting_pairs(s.faces, P);
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.pose = s.neutral.alignment.transform;
@@ -505,9 +507,37 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   for (int k = -mf; k <= mf && !s.flow_taps.empty(); ++k) out += s.flow_taps[mf + k] * at(k).slide;
   r = s.reports[i - s.first];
   while (s.first < i + 1 - M) s.offsets.pop_front(), s.reports.pop_front(), ++s.first;
-  // After the low-pass, and on the float32 values A.glb stores, so that what the guard lets
-  // through is what is written. What guard_toward holds back is checked once more.
-  const auto stored = [](const Points& x) -> Points { return x.cast<float>().cast<double>(); };
+  // After the low-pass, and on the values A.glb gives back, so that what the guard lets
+  // through is what is read: A.glb stores float32 F and, per frame, the float32 offset
+  // float(x) - float(F), which a reader adds back. The offset is exact only where the two lie
+  // within a factor 2 of each other (Sterbenz); where a coordinate is near 0 (the face's
+  // midline, where the lips meet) it is rounded once more, by up to a nanometre, which can
+  // close a gap untangle left between touching parts.
+  const Points P0f = s.P0.cast<float>().cast<double>();
+  const auto stored = [&](const Points& x) -> Points {
+    Points y(x.rows(), 3);
+    for (int v = 0; v < x.rows(); ++v)
+      for (int c = 0; c < 3; ++c)
+        y(v, c) = P0f(v, c) + static_cast<double>(static_cast<float>(x(v, c)) - static_cast<float>(s.P0(v, c)));
+    return y;
+  };
+  // The crossings F does not have among the triangles of the rows where `y` differs from `x`
+  // (self_intersecting_pairs_involving, the bench's own test).
+  const auto new_crossings = [&](const Points& x, const Points& y) {
+    std::vector<int> tris;
+    const Triangles& T = s.faces;
+    for (int f = 0; f < T.rows(); ++f)
+      for (int c = 0; c < 3; ++c)
+        if (x.row(T(f, c)) != y.row(T(f, c))) {
+          tris.push_back(f);
+          break;
+        }
+    if (tris.empty()) return 0;
+    int n = 0;
+    for (const auto& pr : self_intersecting_pairs_involving(T, y, tris))
+      n += !std::binary_search(s.allowed.begin(), s.allowed.end(), pr);
+    return n;
+  };
   out = stored(out);
   bool clean = !opt_.job.schedule.guard;
   for (int pass = 0; pass < 3 && !clean; ++pass) {
@@ -515,9 +545,16 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true);
     r.untangled += moved;
     if (left == 0) {
-      out = std::move(x);
-      clean = true;
-      break;
+      // Checked once more where anything changed: untangle rounds what it moves to float32,
+      // not as A.glb gives it back, and its count of what is left, kept up round by round,
+      // has missed a crossing (frame 295 of the 900-frame run with noisy base points).
+      Points y = stored(x);
+      if (new_crossings(out, y) == 0) {
+        out = std::move(y);
+        clean = true;
+        break;
+      }
+      x = std::move(y);
     }
     out = stored(guard_toward(F, s.P0, x, 0, false, &held));
     r.held_back += held;
