@@ -148,6 +148,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     int face_vertices = -1;  // the shape measure's face (face_subset)
     double base_noise = 0.0;  // pixels; 0: the base points as the case gives them
     std::uint32_t base_noise_seed = 1;
+    int depth_smooth = 0;  // the depth images' denoising, pixels (DepthOptions::smooth)
     SequenceBench seq;
   };
   auto st = std::make_shared<State>();
@@ -184,6 +185,9 @@ Command add_bench(CLI::App& app, Globals& g) {
                   "it up there, as a landmark detector's point (0: the case's base points as they are)")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--base-noise-seed", st->base_noise_seed, "the seed of --base-noise (each file draws its own stream)")
+      ->capture_default_str();
+  cmd->add_option("--depth-smooth", st->depth_smooth, "each run's --depth-smooth (see 'mimic transfer --help')")
+      ->check(CLI::Range(0, 50))
       ->capture_default_str();
   // Everything from -p on, the schedule options included, is for still cases only.
   const auto all = cmd->get_options();
@@ -301,6 +305,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (so.radius > 0) args.insert(args.end(), {"--radius", std::to_string(so.radius)});
           else args.insert(args.end(), {"--radius-edges", std::to_string(so.radius_edges)});
           if (so.rms_every_iteration) args.push_back("--rms-every-iteration");
+          if (st->depth_smooth > 0) args.insert(args.end(), {"--depth-smooth", std::to_string(st->depth_smooth)});
           if (t != "fit") args.push_back("--rms");  // the two-fit rows' fit rms is the run's own (below)
           progress.start(name + " " + kind + " " + p + (t == "fit" ? "" : " => " + t));
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);

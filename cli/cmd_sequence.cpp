@@ -100,9 +100,6 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--flow-cutoff", st->seq.flow_cutoff,
                   "cut-off of the zero-phase low-pass on the flow's slide over time, Hz (its own: lower it for depth noisier than the denoised frames)")
       ->check(kPositive)->capture_default_str();
-  cmd->add_option("--depth-smooth", st->seq.depth_smooth,
-                  "depth frames: each pixel's depth and normal from a plane fitted over this many pixels either side (0: as read)")
-      ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--align-points", job.align_points, "base points the head pose starts from (see 'mimic transfer --help')")
       ->capture_default_str();
   add_schedule_options(*cmd, job.schedule);

@@ -108,7 +108,7 @@ void check_align_points(const CLI::App& cmd, const std::string& align) {
 }
 
 void check_depth_options(const CLI::App& cmd, const std::string& target) {
-  for (const char* option : {"--camera", "--stride", "--depth-min", "--depth-max", "--roi"})
+  for (const char* option : {"--camera", "--stride", "--depth-min", "--depth-max", "--roi", "--depth-smooth"})
     if (cmd.count(option) > 0 && extension(target) != ".png")
       throw InputError(std::string(option) + " applies to a depth image (.png), and " +
                        (target.empty() ? std::string("there is no --target") : target + " is not one"));
@@ -118,6 +118,11 @@ void add_depth_options(CLI::App& cmd, DepthOptions& d) {
   cmd.add_option("--stride", d.stride, "depth images: keep every n-th pixel in u and v")->check(kPositive)->capture_default_str();
   cmd.add_option("--depth-min", d.min_depth, "depth images: drop pixels nearer than this, metres");
   cmd.add_option("--depth-max", d.max_depth, "depth images: drop pixels farther than this, metres");
+  cmd.add_option("--depth-smooth", d.smooth,
+                 "depth images: each pixel's depth and normal from a plane fitted over this many pixels either side "
+                 "(0: as read)")
+      ->check(CLI::Range(0, 50))
+      ->capture_default_str();
   cmd.add_option_function<std::vector<int>>(
          "--roi", [&d](const std::vector<int>& r) { std::copy(r.begin(), r.end(), d.roi.begin()); },
          "depth images: region u0 v0 u1 v1 (pixels, half-open)")

@@ -188,7 +188,7 @@ TEST_CASE("cli: --radius-edges beside --radius, --guard-rings without the guard,
                "--align-points picks the base points the alignment uses, and --align none asks for none", c.out);
   // The depth image's options, with a cloud.
   for (const std::string& opt : std::vector<std::string>{"--camera " + c.dir + "/camera.json", "--stride 2",
-                                                         "--depth-min 0.1", "--depth-max 2", "--roi 0 0 5 5"}) {
+                                                         "--depth-min 0.1", "--depth-max 2", "--roi 0 0 5 5", "--depth-smooth 3"}) {
     const std::string name = opt.substr(0, opt.find(' '));
     expect_error(c.args(opt), name + " applies to a depth image (.png), and " + c.cloud + " is not one", c.out);
   }

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 #include <filesystem>
 #include <functional>
+#include <random>
 
 #include "helpers.hpp"
 #include "png_writer.hpp"
@@ -378,4 +379,78 @@ TEST_CASE("depth: the point at a pixel is the nearest valid one, NaN outside") {
   for (const auto& [u, v] : std::vector<std::pair<double, double>>{
            {-1, 5}, {5, -0.6}, {cam.width - 0.4, 5}, {5, cam.height + 10.0}, {NAN, 5}})
     CHECK(depth_pixel_point(d, cam, u, v).array().isNaN().all());
+}
+
+TEST_CASE("depth: --depth-smooth denoises the points and normals by a plane over a few pixels, not across a depth edge") {
+  // A 160 x 120 window of a Kinect-like camera (fx 525) looking at a plane tilted 30 degrees
+  // about the image's vertical, 0.7 m away, with a step 5 cm nearer on the right quarter (a chin
+  // over the neck), seen through 1.3 mm of Gaussian depth noise per pixel and quantised to 1 mm.
+  Camera cam;
+  cam.fx = cam.fy = 525, cam.cx = 79.5, cam.cy = 59.5, cam.width = 160, cam.height = 120;
+  const double tilt = std::tan(M_PI / 6);
+  auto depth = [&](double u) {  // the true depth along the row through pixel column u: the plane z = 0.7 + tilt x
+    const double z0 = u >= 120 ? 0.65 : 0.7;
+    // x = (u - cx) z / fx on the plane z = z0 + tilt x: z = z0 / (1 - tilt (u - cx) / fx)
+    return z0 / (1 - tilt * (u - cam.cx) / cam.fx);
+  };
+  DepthImage clean, noisy;
+  clean.width = noisy.width = cam.width, clean.height = noisy.height = cam.height;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.0013);
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const double z = depth(u);
+      clean.z.push_back(static_cast<uint16_t>(std::lround(z * 1000)));
+      noisy.z.push_back(static_cast<uint16_t>(std::lround((z + noise(rng)) * 1000)));
+    }
+  const Vec3 n_true = Vec3(-tilt, 0, 1).normalized() * -1.0;  // toward the camera (-z)
+  DepthOptions opt, smoothing;
+  smoothing.smooth = 3;
+  const Target raw = depth_to_target(noisy, cam, opt, "noisy");
+  const Target smooth = depth_to_target(noisy, cam, smoothing, "noisy");
+  REQUIRE(smooth.size() == raw.size());
+  CHECK(smooth.on_border == raw.on_border);
+  // Away from the image's edge and from the step: the distance from the true plane and the
+  // angle of the normals, before and after.
+  double d_raw = 0, d_smooth = 0, a_raw = 0, a_smooth = 0;
+  int n = 0, j = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u, ++j) {
+      if (u < 8 || u >= cam.width - 8 || v < 8 || v >= cam.height - 8 || std::abs(u - 119.5) < 8) continue;
+      const double z = depth(u);
+      const Vec3 p((u - cam.cx) * z / cam.fx, (v - cam.cy) * z / cam.fy, z);
+      const Vec3 n_at = Vec3(-tilt, 0, 1).normalized();
+      d_raw += std::abs((raw.points.row(j).transpose() - p).dot(n_at));
+      d_smooth += std::abs((smooth.points.row(j).transpose() - p).dot(n_at));
+      a_raw += std::acos(std::min(1.0, std::abs(raw.normals.row(j).dot(n_true))));
+      a_smooth += std::acos(std::min(1.0, std::abs(smooth.normals.row(j).dot(n_true))));
+      CHECK(smooth.normals.row(j).dot(-smooth.points.row(j).normalized()) > 0);  // toward the camera
+      ++n;
+    }
+  d_raw /= n, d_smooth /= n, a_raw /= n, a_smooth /= n;
+  MESSAGE("off the plane " << 1000 * d_raw << " -> " << 1000 * d_smooth << " mm; normals off by " << a_raw * 180 / M_PI
+                           << " -> " << a_smooth * 180 / M_PI << " degrees");
+  // Measured: 0.93 -> 0.13 mm off the plane, normals 35 -> 4.2 degrees off.
+  CHECK(d_smooth < 0.3 * d_raw);
+  CHECK(a_smooth < 0.2 * a_raw);
+  CHECK(a_smooth * 180 / M_PI < 6);
+  // Next to the step, on either side, each point stays on its own side's plane: nothing is
+  // averaged across the 5 cm edge.
+  j = 0;
+  double worst = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u, ++j)
+      if (v >= 8 && v < cam.height - 8 && std::abs(u - 119.5) < 4)
+        worst = std::max(worst, std::abs(smooth.points(j, 2) - depth(u)));
+  CHECK(worst < 0.004);
+  // A noiseless plane stays where it is, to the 1 mm quantisation's mean.
+  const Target flat = depth_to_target(clean, cam, smoothing, "clean");
+  double d_flat = 0;
+  j = 0, n = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u, ++j) {
+      if (u < 8 || u >= cam.width - 8 || v < 8 || v >= cam.height - 8 || std::abs(u - 119.5) < 8) continue;
+      d_flat += std::abs(flat.points(j, 2) - depth(u)), ++n;
+    }
+  CHECK(d_flat / n < 0.0004);
 }

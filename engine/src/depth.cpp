@@ -7,6 +7,10 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "mimic/error.hpp"
@@ -187,6 +191,134 @@ DepthImage read_depth_png(const std::string& path) {
 
 // ---- back-projection ----------------------------------------------------------------------
 
+namespace {
+
+// opt.smooth > 0: T's points and normals (depth_to_target's, from `image`), denoised. A depth camera's noise is fresh in every pixel
+// (about 1.3 mm at 0.7 m for a Kinect-like one, against a pixel spacing of about as much), so
+// the grid's normals, from the neighbouring pixels alone, point almost anywhere, and every pair
+// of a fit pulls its vertex toward one noisy point along one such normal. Here each valid pixel
+// gets a plane, z = a + b du + c dv, fitted by least squares to the valid pixels of the
+// (2r + 1)^2 window around it whose depth lies within a slope of 3 of its own (a depth edge, the
+// chin over the neck, is not smoothed across); the plane's depth at the pixel (a) and its slopes
+// (b, c) give the point and its normal. A plane is unbiased on a slope and at a hole's edge,
+// where a window's mean is not; on a curved patch it is off by the curvature times the window's
+// spread, which is the same in every view of the face, so it cancels in a motion between two.
+// Points, order and borders stay depth_to_target's, so a stride or a roi keeps its meaning.
+void fit_planes(Target& T, const DepthImage& image, const Camera& cam, const DepthOptions& opt) {
+  const int r = opt.smooth;
+  const int W = image.width, H = image.height;
+  int u0 = 0, v0 = 0, u1 = W, v1 = H;
+  if (opt.roi[0] || opt.roi[1] || opt.roi[2] || opt.roi[3]) u0 = opt.roi[0], v0 = opt.roi[1], u1 = opt.roi[2], v1 = opt.roi[3];
+  const int st = opt.stride;
+  // The depths in metres, 0 where depth_to_target sees none.
+  std::vector<float> zb(static_cast<size_t>(W) * H, 0.0f);
+  std::vector<std::pair<int, int>> pix;  // depth_to_target's points, in raster order of its lattice
+  pix.reserve(T.size());
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u) {
+      const double z = image.at(u, v) * cam.depth_scale;
+      if (!(z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)) continue;
+      zb[static_cast<size_t>(v) * W + u] = static_cast<float>(z);
+      if ((u - u0) % st == 0 && (v - v0) % st == 0) pix.emplace_back(u, v);
+    }
+  if (static_cast<int>(pix.size()) != T.size()) throw std::logic_error("fit_planes: not depth_to_target's lattice");
+  const int n = T.size();
+  // Most windows lie whole on the skin: every pixel valid and the depths within `tol` of each
+  // other. Their sums come from box sums over the pixels' bounding box (rows, then columns:
+  // the count, z, du z, dv z, and the least and greatest z), and their plane in closed form;
+  // the others, at holes and depth edges, are summed pixel by pixel below.
+  int bu0 = u1, bu1 = u0, bv0 = v1, bv1 = v0;
+  for (const auto& [u, v] : pix) bu0 = std::min(bu0, u), bu1 = std::max(bu1, u + 1), bv0 = std::min(bv0, v), bv1 = std::max(bv1, v + 1);
+  bu0 = std::max(u0, bu0 - r), bu1 = std::min(u1, bu1 + r), bv0 = std::max(v0, bv0 - r), bv1 = std::min(v1, bv1 + r);
+  const int bw = std::max(0, bu1 - bu0), bh = std::max(0, bv1 - bv0);
+  const size_t bn = static_cast<size_t>(bw) * bh;
+  std::vector<double> rc(bn), rz(bn), ruz(bn), cz(bn), cuz(bn), cvz(bn);
+  std::vector<float> rlo(bn), rhi(bn), clo(bn), chi(bn);
+  std::vector<int> cc(bn);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  for (int v = bv0; v < bv1; ++v) {  // along the rows: sums over u' in [u - r, u + r]
+    const float* row = zb.data() + static_cast<size_t>(v) * W;
+    const size_t o = static_cast<size_t>(v - bv0) * bw;
+    for (int u = bu0; u < bu1; ++u) {
+      double c = 0, z = 0, uz = 0;
+      float lo = kInf, hi = -kInf;
+      for (int du = -r; du <= r; ++du) {
+        const int uu = u + du;
+        if (uu < bu0 || uu >= bu1) continue;
+        const float zf = row[uu];
+        if (zf == 0.0f) continue;
+        c += 1, z += zf, uz += du * static_cast<double>(zf), lo = std::min(lo, zf), hi = std::max(hi, zf);
+      }
+      rc[o + u - bu0] = c, rz[o + u - bu0] = z, ruz[o + u - bu0] = uz, rlo[o + u - bu0] = lo, rhi[o + u - bu0] = hi;
+    }
+  }
+  for (int v = bv0; v < bv1; ++v)  // along the columns
+    for (int u = bu0; u < bu1; ++u) {
+      double c = 0, z = 0, uz = 0, vz = 0;
+      float lo = kInf, hi = -kInf;
+      for (int dv = -r; dv <= r; ++dv) {
+        const int vv = v + dv;
+        if (vv < bv0 || vv >= bv1) continue;
+        const size_t q = static_cast<size_t>(vv - bv0) * bw + (u - bu0);
+        c += rc[q], z += rz[q], uz += ruz[q], vz += dv * rz[q], lo = std::min(lo, rlo[q]), hi = std::max(hi, rhi[q]);
+      }
+      const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
+      cc[q] = static_cast<int>(c), cz[q] = z, cuz[q] = uz, cvz[q] = vz, clo[q] = lo, chi[q] = hi;
+    }
+  const int full = (2 * r + 1) * (2 * r + 1);
+  const double s2 = (2 * r + 1) * (r * (r + 1) * (2 * r + 1) / 3.0);  // the sum of du^2 over a whole window
+  for (int j = 0; j < n; ++j) {
+    const int u = pix[j].first, v = pix[j].second;
+    const double zc = zb[static_cast<size_t>(v) * W + u];
+    const double tol = 3.0 * r * zc / cam.fx;  // a slope of 3 over the window's half-width
+    Vec3 c(0, 0, 0);
+    bool fitted = false;
+    const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
+    if (cc[q] == full && chi[q] - zc <= tol && zc - clo[q] <= tol) {
+      // The plane over a whole window: its sums of du, dv and du dv vanish.
+      c = Vec3(cz[q] / full - zc, cuz[q] / s2, cvz[q] / s2);
+      fitted = true;
+    } else {
+    // Sums over the window's accepted pixels of (1, du, dv)(1, du, dv)^T and z (1, du, dv), z
+    // relative to zc (float sums would lose the millimetres).
+    double s0 = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, sz = 0, suz = 0, svz = 0;
+    for (int dv = std::max(-r, v0 - v); dv <= std::min(r, v1 - 1 - v); ++dv) {
+      const float* row = zb.data() + static_cast<size_t>(v + dv) * W + u;
+      for (int du = std::max(-r, u0 - u); du <= std::min(r, u1 - 1 - u); ++du) {
+        const float zf = row[du];
+        if (zf == 0.0f) continue;
+        const double z = zf - zc;
+        if (std::abs(z) > tol) continue;
+        s0 += 1, su += du, sv += dv, suu += du * du, svv += dv * dv, suv += du * dv;
+        sz += z, suz += du * z, svz += dv * z;
+      }
+    }
+    Eigen::Matrix3d M;
+    M << s0, su, sv, su, suu, suv, sv, suv, svv;
+    const double det = M.determinant();
+    if (s0 >= 6 && det > 1e-3 * s0 * s0 * s0) {  // not a line of pixels, nor a few
+      const Vec3 x = M.inverse() * Vec3(sz, suz, svz);
+      if (x.allFinite() && std::abs(x[0]) <= tol) c = x, fitted = true;
+    }
+    }
+    const double z = zc + c[0];
+    const Vec3 ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+    const Vec3 p = z * ray;
+    // The surface's tangents at the pixel: d/du and d/dv of z(u, v) ray(u, v).
+    const Vec3 tu = c[1] * ray + Vec3(z / cam.fx, 0, 0), tv = c[2] * ray + Vec3(0, z / cam.fy, 0);
+    Vec3 nrm = tu.cross(tv);
+    const Vec3 toward_camera = -p.normalized();
+    if (!fitted || !(nrm.norm() > 0) || !nrm.allFinite()) nrm = T.normals.row(j).transpose();
+    else nrm.normalize();
+    if (nrm.dot(toward_camera) < 0) nrm = -nrm;
+    T.points.row(j) = p.transpose();
+    T.normals.row(j) = nrm.transpose();
+  }
+}
+
+}  // namespace
+
+
 Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOptions& opt,
                        const std::string& source) {
   const int W = depth.width, H = depth.height;
@@ -199,6 +331,8 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
     input_error(source, "invalid camera intrinsics (fx, fy, depth_scale must be positive and finite)");
   if (opt.stride < 1) input_error(source, "depth stride must be at least 1, got " + std::to_string(opt.stride));
   if (!(opt.jump > 0)) input_error(source, "depth jump must be positive");
+  if (opt.smooth < 0 || opt.smooth > 50)
+    input_error(source, "depth smoothing must be 0 to 50 pixels, got " + std::to_string(opt.smooth));
   if (!(opt.min_depth <= opt.max_depth))
     input_error(source, "the depth range [" + std::to_string(opt.min_depth) + ", " + std::to_string(opt.max_depth) +
                             "] is empty");
@@ -280,6 +414,7 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
       T.normals.row(j) = nrm.transpose();
     }
 
+  if (opt.smooth > 0) fit_planes(T, depth, cam, opt);
   return T;
 }
 

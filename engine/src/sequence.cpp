@@ -129,151 +129,6 @@ static std::vector<double> heights_above(const Points& P, const Target& T, doubl
   return h;
 }
 
-// A depth frame's points and normals, denoised. A depth camera's noise is fresh in every pixel
-// (about 1.3 mm at 0.7 m for a Kinect-like one, against a pixel spacing of about as much), so
-// the grid's normals, from the neighbouring pixels alone, point almost anywhere, and every pair
-// of a fit pulls its vertex toward one noisy point along one such normal. Here each valid pixel
-// gets a plane, z = a + b du + c dv, fitted by least squares to the valid pixels of the
-// (2r + 1)^2 window around it whose depth lies within a slope of 3 of its own (a depth edge, the
-// chin over the neck, is not smoothed across); the plane's depth at the pixel (a) and its slopes
-// (b, c) give the point and its normal. A plane is unbiased on a slope and at a hole's edge,
-// where a window's mean is not; on a curved patch it is off by the curvature times the window's
-// spread, which is the same in every frame and in the neutral view, so it cancels in the motion.
-// Points, order and borders are depth_to_target's, so a stride or a roi keeps its meaning.
-Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const DepthOptions& opt, int r,
-                             const std::string& source) {
-  Target T = depth_to_target(image, cam, opt, source);
-  if (r <= 0) return T;
-  const int W = image.width, H = image.height;
-  int u0 = 0, v0 = 0, u1 = W, v1 = H;
-  if (opt.roi[0] || opt.roi[1] || opt.roi[2] || opt.roi[3]) u0 = opt.roi[0], v0 = opt.roi[1], u1 = opt.roi[2], v1 = opt.roi[3];
-  const int st = opt.stride;
-  // The depths in metres, 0 where depth_to_target sees none.
-  std::vector<float> zb(static_cast<size_t>(W) * H, 0.0f);
-  std::vector<std::pair<int, int>> pix;  // depth_to_target's points, in raster order of its lattice
-  pix.reserve(T.size());
-  for (int v = v0; v < v1; ++v)
-    for (int u = u0; u < u1; ++u) {
-      const double z = image.at(u, v) * cam.depth_scale;
-      if (!(z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)) continue;
-      zb[static_cast<size_t>(v) * W + u] = static_cast<float>(z);
-      if ((u - u0) % st == 0 && (v - v0) % st == 0) pix.emplace_back(u, v);
-    }
-  if (static_cast<int>(pix.size()) != T.size()) return T;  // not depth_to_target's lattice: leave it
-  const int n = T.size();
-  // Most windows lie whole on the skin: every pixel valid and the depths within `tol` of each
-  // other. Their sums come from box sums over the pixels' bounding box (rows, then columns:
-  // the count, z, du z, dv z, and the least and greatest z), and their plane in closed form;
-  // the others, at holes and depth edges, are summed pixel by pixel below.
-  int bu0 = u1, bu1 = u0, bv0 = v1, bv1 = v0;
-  for (const auto& [u, v] : pix) bu0 = std::min(bu0, u), bu1 = std::max(bu1, u + 1), bv0 = std::min(bv0, v), bv1 = std::max(bv1, v + 1);
-  bu0 = std::max(u0, bu0 - r), bu1 = std::min(u1, bu1 + r), bv0 = std::max(v0, bv0 - r), bv1 = std::min(v1, bv1 + r);
-  const int bw = std::max(0, bu1 - bu0), bh = std::max(0, bv1 - bv0);
-  const size_t bn = static_cast<size_t>(bw) * bh;
-  std::vector<double> rc(bn), rz(bn), ruz(bn), cz(bn), cuz(bn), cvz(bn);
-  std::vector<float> rlo(bn), rhi(bn), clo(bn), chi(bn);
-  std::vector<int> cc(bn);
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  for (int v = bv0; v < bv1; ++v) {  // along the rows: sums over u' in [u - r, u + r]
-    const float* row = zb.data() + static_cast<size_t>(v) * W;
-    const size_t o = static_cast<size_t>(v - bv0) * bw;
-    for (int u = bu0; u < bu1; ++u) {
-      double c = 0, z = 0, uz = 0;
-      float lo = kInf, hi = -kInf;
-      for (int du = -r; du <= r; ++du) {
-        const int uu = u + du;
-        if (uu < bu0 || uu >= bu1) continue;
-        const float zf = row[uu];
-        if (zf == 0.0f) continue;
-        c += 1, z += zf, uz += du * static_cast<double>(zf), lo = std::min(lo, zf), hi = std::max(hi, zf);
-      }
-      rc[o + u - bu0] = c, rz[o + u - bu0] = z, ruz[o + u - bu0] = uz, rlo[o + u - bu0] = lo, rhi[o + u - bu0] = hi;
-    }
-  }
-  for (int v = bv0; v < bv1; ++v)  // along the columns
-    for (int u = bu0; u < bu1; ++u) {
-      double c = 0, z = 0, uz = 0, vz = 0;
-      float lo = kInf, hi = -kInf;
-      for (int dv = -r; dv <= r; ++dv) {
-        const int vv = v + dv;
-        if (vv < bv0 || vv >= bv1) continue;
-        const size_t q = static_cast<size_t>(vv - bv0) * bw + (u - bu0);
-        c += rc[q], z += rz[q], uz += ruz[q], vz += dv * rz[q], lo = std::min(lo, rlo[q]), hi = std::max(hi, rhi[q]);
-      }
-      const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
-      cc[q] = static_cast<int>(c), cz[q] = z, cuz[q] = uz, cvz[q] = vz, clo[q] = lo, chi[q] = hi;
-    }
-  const int full = (2 * r + 1) * (2 * r + 1);
-  const double s2 = (2 * r + 1) * (r * (r + 1) * (2 * r + 1) / 3.0);  // the sum of du^2 over a whole window
-  for (int j = 0; j < n; ++j) {
-    const int u = pix[j].first, v = pix[j].second;
-    const double zc = zb[static_cast<size_t>(v) * W + u];
-    const double tol = 3.0 * r * zc / cam.fx;  // a slope of 3 over the window's half-width
-    Vec3 c(0, 0, 0);
-    bool fitted = false;
-    const size_t q = static_cast<size_t>(v - bv0) * bw + (u - bu0);
-    if (cc[q] == full && chi[q] - zc <= tol && zc - clo[q] <= tol) {
-      // The plane over a whole window: its sums of du, dv and du dv vanish.
-      c = Vec3(cz[q] / full - zc, cuz[q] / s2, cvz[q] / s2);
-      fitted = true;
-    } else {
-    // Sums over the window's accepted pixels of (1, du, dv)(1, du, dv)^T and z (1, du, dv), z
-    // relative to zc (float sums would lose the millimetres).
-    double s0 = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, sz = 0, suz = 0, svz = 0;
-    for (int dv = std::max(-r, v0 - v); dv <= std::min(r, v1 - 1 - v); ++dv) {
-      const float* row = zb.data() + static_cast<size_t>(v + dv) * W + u;
-      for (int du = std::max(-r, u0 - u); du <= std::min(r, u1 - 1 - u); ++du) {
-        const float zf = row[du];
-        if (zf == 0.0f) continue;
-        const double z = zf - zc;
-        if (std::abs(z) > tol) continue;
-        s0 += 1, su += du, sv += dv, suu += du * du, svv += dv * dv, suv += du * dv;
-        sz += z, suz += du * z, svz += dv * z;
-      }
-    }
-    Eigen::Matrix3d M;
-    M << s0, su, sv, su, suu, suv, sv, suv, svv;
-    const double det = M.determinant();
-    if (s0 >= 6 && det > 1e-3 * s0 * s0 * s0) {  // not a line of pixels, nor a few
-      const Vec3 x = M.inverse() * Vec3(sz, suz, svz);
-      if (x.allFinite() && std::abs(x[0]) <= tol) c = x, fitted = true;
-    }
-    }
-    const double z = zc + c[0];
-    const Vec3 ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
-    const Vec3 p = z * ray;
-    // The surface's tangents at the pixel: d/du and d/dv of z(u, v) ray(u, v).
-    const Vec3 tu = c[1] * ray + Vec3(z / cam.fx, 0, 0), tv = c[2] * ray + Vec3(0, z / cam.fy, 0);
-    Vec3 nrm = tu.cross(tv);
-    const Vec3 toward_camera = -p.normalized();
-    if (!fitted || !(nrm.norm() > 0) || !nrm.allFinite()) nrm = T.normals.row(j).transpose();
-    else nrm.normalize();
-    if (nrm.dot(toward_camera) < 0) nrm = -nrm;
-    T.points.row(j) = p.transpose();
-    T.normals.row(j) = nrm.transpose();
-  }
-  return T;
-}
-
-// read_view, with a depth image's points denoised (smoothed_depth_target) over `r` pixels.
-static void read_smoothed_view(const JobOptions& opt, Target& T, BasePoints& base, int r) {
-  if (r <= 0 || extension(opt.target) != ".png") return read_view(opt, T, base);
-  const Camera cam = read_camera(opt.camera);
-  const DepthImage image = read_depth_png(opt.target);
-  T = smoothed_depth_target(image, cam, opt.depth, r, opt.target);
-  Eigen::MatrixX2d pixels;
-  read_target_base(opt.base_target, base, &pixels);
-  for (int l = 0; l < pixels.rows(); ++l) {
-    if (!pixels.row(l).allFinite()) continue;
-    const double u = pixels(l, 0), v = pixels(l, 1);
-    if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5)
-      input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
-                                       std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
-                                       std::to_string(cam.height) + " image");
-    if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
-  }
-}
-
 // Whether the frame `T` (aligned onto the neutral view) shows the face as `neutral` does around
 // every row of `at` (F's frame; NaN rows skipped): within `radius` of it, the mean distance of
 // T's points from `neutral` along its normals is within 4 standard errors of zero, plus `floor`
@@ -400,16 +255,18 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s_->transfer = registry.transfer.create(opt_.job.transfer);
 
   State& s = *s_;
-  s.neutral = load_inputs(nj);
-  const bool smooth = opt_.depth_smooth > 0 && extension(nj.target) == ".png";
+  const bool smooth = nj.depth.smooth > 0 && extension(nj.target) == ".png";
+  JobOptions raw = nj;  // aligned, and told at rest, on the pixels as read
+  raw.depth.smooth = 0;
+  s.neutral = load_inputs(raw);
   if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
     s.raw_surface.points = s.neutral.T.points;
     s.raw_surface.on_border = s.neutral.T.on_border;
     s.raw_surface.estimate_normals(40, s.neutral.alignment.transform.translation);
   }
   if (smooth) {
-    // The neutral view denoised as every frame is (read_smoothed_view), in the same place.
-    Target T = smoothed_depth_target(read_depth_png(nj.target), read_camera(nj.camera), nj.depth, opt_.depth_smooth, nj.target);
+    // The neutral view denoised as every frame is, in the same place.
+    Target T = depth_to_target(read_depth_png(nj.target), read_camera(nj.camera), nj.depth, nj.target);
     const Similarity& S = s.neutral.alignment.transform;
     if (nj.align != "none") T.transform(S.scale, S.rotation, S.translation);
     s.neutral.T = std::move(T);
@@ -584,8 +441,9 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
   v.target = opt_.frames[i];
   v.base_target = opt_.base_frames[i];
   Posed f;
+  if (!smooth) v.depth.smooth = 0;
   f.b = s.ref_side;
-  read_smoothed_view(v, f.T, f.b, smooth ? opt_.depth_smooth : 0);
+  read_view(v, f.T, f.b);
   if (f.b.target.rows() != f.b.size())
     input_error(v.base_target, "holds " + std::to_string(f.b.target.rows()) + " base points, but " +
                                    opt_.job.base_reference + " has " + std::to_string(f.b.size()));
@@ -696,7 +554,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["pipeline"] = job.pipeline.str();
   j["transfer"] = job.transfer.str();
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
-                    {"depth_smooth_pixels", opt.depth_smooth},
+                    {"depth_smooth_pixels", opt.job.depth.smooth},
                     {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}},
                     {"flow", {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
                               {"cutoff_hz", opt.flow_cutoff},

@@ -35,10 +35,16 @@ struct DepthOptions {
   // Neighbours whose depths differ by more than jump * z are not neighbours (a depth edge):
   // normals are not smeared across it and both sides count as a border.
   double jump = 0.05;
+  // Denoising, in pixels: each valid pixel's depth and normal from the plane fitted by least
+  // squares to the valid pixels of the (2 smooth + 1)^2 window around it that lie within a slope
+  // of 3 of its own depth (a depth camera's noise is fresh in every pixel, and a plane over a few
+  // millimetres of skin averages it out without smoothing across a depth edge). 0: as read.
+  int smooth = 0;
 };
 
 // Back-projects every valid pixel (raster order), with normals from the pixel grid oriented
-// toward the camera, and marks border pixels (next to a hole, a depth jump or the image edge).
+// toward the camera (or from the plane of opt.smooth), and marks border pixels (next to a hole,
+// a depth jump or the image edge).
 Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOptions& opt,
                        const std::string& source);
 

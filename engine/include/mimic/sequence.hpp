@@ -29,14 +29,6 @@ std::vector<std::string> list_frames(const std::string& spec, const std::string&
 // the price is m frames of look-ahead.
 std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 
-// A depth image as a target, as depth_to_target reads it (the same points, in the same order,
-// with the same borders), each valid pixel's depth and normal taken from the plane fitted by
-// least squares to the valid pixels of the (2r + 1)^2 window around it that lie within a slope
-// of 3 of its own depth: a depth camera's noise is fresh in every pixel, and a plane over a few
-// millimetres of skin averages it out without smoothing across a depth edge. r = 0: as read.
-Target smoothed_depth_target(const DepthImage& image, const Camera& cam, const DepthOptions& opt, int r,
-                             const std::string& source);
-
 // The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
 // laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
 // unpaired vertices are then held where that put them. Of the last frame's fit only the shape
@@ -62,6 +54,10 @@ struct SequenceOptions {
     job.pipeline = PipelineSpec::parse(kSequencePipeline);
     job.transfer = StrategySpec::parse(kSequenceTransfer);
     job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (README, "Two fits")
+    // Every frame and the neutral view denoised by a plane over 7 x 7 pixels (DepthOptions::
+    // smooth): a depth camera's noise, fresh in every frame, otherwise makes the pixel grid's
+    // normals point almost anywhere.
+    job.depth.smooth = 3;
   }
   std::vector<std::string> frames, base_frames;  // a depth image and its base points per frame
   int neutral_frame = 0;
@@ -87,17 +83,13 @@ struct SequenceOptions {
   // its node spacing rather than the transfer's 10 edges (the nodes already set its scale),
   // and over time at `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred
   // of the frame's noisy points, and in a direction where its patch is nearly flat the depth
-  // noise comes through amplified, fresh in every frame. On the denoised depth (depth_smooth)
+  // noise comes through amplified, fresh in every frame. On the denoised depth (job.depth.smooth)
   // it needs no lower cut-off than the fit's own 4 Hz (at 2 Hz, which the raw pixels needed,
   // it trimmed speech); the option is kept for depth that is noisier still.
   double flow_spacing = 4;
   double flow_prior = 0.005;
   double flow_cutoff = 4.0;
   int flow_rounds = 6;
-  // Depth images: each valid pixel's depth and normal from a plane fitted over the
-  // (2r + 1)^2 pixels around it (smoothed_depth_target in sequence.cpp), r = depth_smooth; 0: the
-  // pixels as they are, normals from their neighbours.
-  int depth_smooth = 3;
 };
 
 struct FrameReport {
