@@ -210,12 +210,13 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
 }  // namespace
 
 Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
-                const std::vector<std::pair<int, int>>* given, bool float32) {
+                const std::vector<std::pair<int, int>>* given, bool float32, TriangleTree* tree) {
   const Triangles faces = F.faces();
   // One broad phase for F's test and X's, refitted to each (as the guard's is).
-  TriangleTree tree(faces, F.positions());
-  const std::vector<std::pair<int, int>> allowed = given ? *given : tree.pairs(F.positions());
-  return untangle_with(F, faces, tree, to, max_rounds, moved, crossing_left, allowed, float32);
+  std::unique_ptr<TriangleTree> own;
+  if (!tree) own = std::make_unique<TriangleTree>(faces, F.positions()), tree = own.get();
+  const std::vector<std::pair<int, int>> allowed = given ? *given : tree->pairs(F.positions());
+  return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, allowed, float32);
 }
 
 double resolve_radius(const SchedulerOptions& o, const Mesh& F) {

@@ -184,6 +184,7 @@ struct SequenceTracker::State {
   Target raw_surface;
   std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
   Triangles faces;                            // F's
+  std::unique_ptr<TriangleTree> tree;         // a broad phase on F's triangles, for every frame's untangle
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
   PointIndex head;  // F's vertices: which target points are on or near the head
@@ -294,6 +295,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();
   s.allowed = self_intersecting_pairs(s.faces, P);
+  s.tree = std::make_unique<TriangleTree>(s.faces, P);
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.pose = s.neutral.alignment.transform;
@@ -399,7 +401,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   bool clean = !opt_.job.schedule.guard;
   for (int pass = 0; pass < 3 && !clean; ++pass) {
     int moved = 0, left = 0, held = 0;
-    Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true);
+    Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true, s.tree.get());
     r.untangled += moved;
     if (left == 0) {
       // Checked once more where anything changed: untangle rounds what it moves to float32,
@@ -421,10 +423,10 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     // the float32 values may not be): count what is left, and if any, step from the last
     // frame's result, which had none, as far toward this one as stays free of them.
     int left = 0, held = 0;
-    untangle(F, out, 0, nullptr, &left, &s.allowed, true);
+    untangle(F, out, 0, nullptr, &left, &s.allowed, true, s.tree.get());
     if (left > 0) {
       out = stored(guard_toward(F, s.last_out, out, 0, false, &held));
-      untangle(F, out, 0, nullptr, &left, &s.allowed, true);
+      untangle(F, out, 0, nullptr, &left, &s.allowed, true, s.tree.get());
       if (left > 0) out = s.last_out, held = F.n_vertices();
       r.held_back += held;
     }

@@ -149,9 +149,11 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // has them already, as a video's frames do; found here otherwise. With `float32`, every row it
 // moves is rounded to float32, as a file of floats stores it, so that what it checks is what
 // is stored (rounding can close a gap of nanometres); `to` should be so rounded already.
+// `tree`: a broad phase on F's triangles the caller keeps (refitted here, so any shape of F's
+// it was last fitted to will do), as a video's frames do; built here otherwise.
 Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr,
                 int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr,
-                bool float32 = false);
+                bool float32 = false, TriangleTree* tree = nullptr);
 
 // The radius the scheduler will use for F under `o` (world units).
 double resolve_radius(const SchedulerOptions& o, const Mesh& F);
