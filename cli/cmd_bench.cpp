@@ -299,6 +299,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (!so.warm_start) args.push_back("--no-warm-start");
           args.insert(args.end(), {"--base-rings", std::to_string(so.base_rings)});
           args.insert(args.end(), {"--pull", so.pull});
+          args.insert(args.end(), {"--edge-unit", so.edge_unit});
           // Only what applies: the child refuses options that cannot (see 'mimic transfer').
           if (st->align != "none") args.insert(args.end(), {"--align-points", st->align_points});
           if (so.guard) args.insert(args.end(), {"--guard-rings", std::to_string(so.guard_rings)});
@@ -356,7 +357,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     auto settings_of = [&](const SchedulerOptions& so) {
       return nlohmann::json{
           {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
-          {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"relax", so.relax}, {"step", so.step},
+          {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"edge_unit", so.edge_unit}, {"relax", so.relax}, {"step", so.step},
           {"pull", so.pull}, {"guard", so.guard}, {"guard_once", so.guard && so.guard_once}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
           {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed}};
     };

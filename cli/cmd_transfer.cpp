@@ -66,10 +66,15 @@ class Progress final : public Observer {
 
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
   cmd.add_option("-k,--iterations", s.iterations, "K, the number of iterations")->check(kPositive)->capture_default_str();
-  cmd.add_option("--radius", s.radius, "D, the search radius, world units (default: --radius-edges mean edges of F)")
+  cmd.add_option("--radius", s.radius, "D, the search radius, world units (default: --radius-edges edges)")
       ->check(kPositive);
-  cmd.add_option("--radius-edges", s.radius_edges, "D in mean edge lengths of F, when --radius is not given")
+  cmd.add_option("--radius-edges", s.radius_edges, "D in edges of --edge-unit, when --radius is not given")
       ->check(kPositive)->capture_default_str();
+  cmd.add_option("--edge-unit", s.edge_unit,
+                 "the edge D and the deformation's weights are counted in: face (1/13 of the spread of F's base "
+                 "points, a face mesh's nominal edge, so that a denser mesh of one face fits alike) or mesh (F's "
+                 "mean edge, as the slides have it)")
+      ->check(CLI::IsMember({"face", "mesh"}))->capture_default_str();
   cmd.add_option("--relax", s.relax, "factor on D and on strategies' bounds at the last iteration (1: none)")
       ->check(kPositive)->capture_default_str();
   cmd.add_option("--step", s.step, "how far vertices go per iteration: linear (k/K), full, slides (the literal formula)")

@@ -97,6 +97,51 @@ TEST_CASE("base rings: a base point moves its patch, not a lone vertex") {
   CHECK(ring_lift[1] > 0.95);  // the patch moved together
 }
 
+TEST_CASE("edge unit face: a mesh four times as dense fits as the coarse one does; counted in its own edges it does not") {
+  // One square at two densities, spacing 1 and 1/4: coarse vertex (x, y) is fine vertex (4x, 4y).
+  // T samples a bump above it, the base points lift five spots onto the bump.
+  const int n = 13, m = 4 * (n - 1) + 1;
+  const Mesh coarse = test::grid(n, n, 1.0), fine = test::grid(m, m, 0.25);
+  auto bump = [](double x, double y) { return 2.0 * std::exp(-((x - 6) * (x - 6) + (y - 6) * (y - 6)) / 8.0); };
+  Points cloud(25 * 25, 3);
+  for (int i = 0; i < 25 * 25; ++i) cloud.row(i) << 0.5 * (i % 25), 0.5 * (i / 25), bump(0.5 * (i % 25), 0.5 * (i / 25));
+  const Target T = cloud_of(cloud);
+  auto base_on = [&](const Mesh& F, int side, int per_unit) {
+    BasePoints b = moved_base(F, {}, Vec3::Zero());
+    for (auto [x, y] : std::vector<std::pair<int, int>>{{2, 2}, {10, 2}, {6, 6}, {2, 10}, {10, 10}}) {
+      b.ref_vertex.push_back(per_unit * y * side + per_unit * x);
+      b.names.push_back("");
+    }
+    b.ref_anchor.resize(5, 3), b.target.resize(5, 3);
+    for (int l = 0; l < 5; ++l) {
+      const Vec3 p = F.position(b.ref_vertex[l]);
+      b.ref_anchor.row(l) = p.transpose();
+      b.target.row(l) << p.x(), p.y(), bump(p.x(), p.y());
+    }
+    return b;
+  };
+  double gap[2];  // mean distance of the fine fit's coarse vertices from the coarse fit: mesh, face
+  for (const std::string unit : {"mesh", "face"}) {
+    SchedulerOptions o;
+    o.iterations = 3;
+    o.pull = "plane";  // a vertex does not slide to a target point four fine vertices share
+    o.base_rings = 0;  // rings are the mesh's: 3 of them cover 16 times the area on the coarse one
+    o.edge_unit = unit;
+    auto fit = [&](const Mesh& F, int side, int per_unit) {
+      Scheduler s(pipeline("closest:direction=mesh+laplacian:unmatched=hold,weight=0.03,base_weight=10,stay=0.005"), o);
+      return s.run(F, T, base_on(F, side, per_unit)).positions;
+    };
+    const Points R = fit(coarse, n, 1), Rf = fit(fine, m, 4);
+    double sum = 0;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) sum += (Rf.row(4 * y * m + 4 * x) - R.row(y * n + x)).norm();
+    gap[unit == "face"] = sum / (n * n);
+  }
+  MESSAGE("coarse and fine fits apart by " << gap[0] << " (mesh edges) and " << gap[1] << " (face edges)");
+  CHECK(gap[1] < 0.05);
+  CHECK(gap[1] < 0.3 * gap[0]);
+}
+
 TEST_CASE("base points: select by id, by name pattern, or all; only usable ones") {
   BasePoints b;
   b.ref_vertex = {0, 1, 2, 3, 4};

@@ -96,17 +96,28 @@ void BasePoints::validate(const std::string& ref_file, const std::string& target
   if (!spans(ref_anchor)) input_error(ref_file, "the usable base points are collinear");
 }
 
+namespace {
+// The RMS distance of P's rows `ids` from their centroid.
+double spread(const Points& P, const std::vector<int>& ids) {
+  Vec3 c = Vec3::Zero();
+  for (int l : ids) c += P.row(l).transpose();
+  c /= static_cast<double>(ids.size());
+  double s = 0;
+  for (int l : ids) s += (P.row(l).transpose() - c).squaredNorm();
+  return std::sqrt(s / static_cast<double>(ids.size()));
+}
+}  // namespace
+
 double BasePoints::spread_ratio() const {
   const auto ids = usable_ids();
-  auto spread = [&](const Points& P) {
-    Vec3 c = Vec3::Zero();
-    for (int l : ids) c += P.row(l).transpose();
-    c /= static_cast<double>(ids.size());
-    double s = 0;
-    for (int l : ids) s += (P.row(l).transpose() - c).squaredNorm();
-    return std::sqrt(s / static_cast<double>(ids.size()));
-  };
-  return spread(target) / spread(ref_anchor);
+  return spread(target, ids) / spread(ref_anchor, ids);
+}
+
+double BasePoints::ref_spread() const {
+  std::vector<int> ids;
+  for (int l = 0; l < size(); ++l)
+    if (ref_anchor.row(l).allFinite()) ids.push_back(l);
+  return ids.empty() ? 0.0 : spread(ref_anchor, ids);
 }
 
 void BasePoints::check_scale(const std::string& ref_file, const std::string& target_file) const {

@@ -373,7 +373,8 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"vertices", in.F.n_vertices()}, {"target_points", in.T.size()},
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
   j["pipeline"] = opt.pipeline.str();
-  j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F)},
+  j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F, in.base)},
+                   {"edge_unit", opt.schedule.edge_unit}, {"unit_edge", unit_edge(opt.schedule, in.F, in.base)},
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
                    {"guard", opt.schedule.guard}, {"guard_once", opt.schedule.guard && opt.schedule.guard_once}};
   j["alignment"] = alignment_json(in.alignment);

@@ -15,7 +15,7 @@ const std::vector<Preset>& presets() {
                 "pinned: it stays this when the defaults change",
                 "ratio+crossing+laplacian"};
     seed.iterations = 6, seed.radius_edges = 1.5, seed.relax = 2.0, seed.step = "linear", seed.pull = "auto";
-    seed.guard_rings = 2, seed.base_rings = 3;
+    seed.guard_rings = 2, seed.base_rings = 3, seed.edge_unit = "mesh";
     t.push_back(seed);
     // One fit: the depth pulls along its normal with little weight, the base points lead, three
     // iterations, and the guard once at the end rather than after every step, which held back
@@ -26,16 +26,16 @@ const std::vector<Preset>& presets() {
     Preset one{"default", "one fit (no --target-neutral): two fits' search, filters and weights with the "
                           "system factored once and half the seed's stay, three iterations, the guard once at the end",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=hold,stay=0.005"};
-    one.iterations = 3, one.guard_once = true;  // pull: the command's auto (plane for a depth image)
+    one.iterations = 3, one.guard_once = true, one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
     t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
                            "little weight and pulling along the normal only",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
-    two.pull = "plane", two.iterations = 3;
+    two.pull = "plane", two.iterations = 3, two.edge_unit = "face";
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};
-    video.pull = "plane";
+    video.pull = "plane", video.edge_unit = "face";
     t.push_back(video);
     return t;
   }();
@@ -60,6 +60,7 @@ std::vector<std::pair<std::string, std::string>> preset_options(const Preset& p)
   if (p.relax) out.emplace_back("--relax", number(*p.relax));
   if (p.step) out.emplace_back("--step", *p.step);
   if (p.pull) out.emplace_back("--pull", *p.pull);
+  if (p.edge_unit) out.emplace_back("--edge-unit", *p.edge_unit);
   if (p.guard_rings) out.emplace_back("--guard-rings", std::to_string(*p.guard_rings));
   if (p.base_rings) out.emplace_back("--base-rings", std::to_string(*p.base_rings));
   if (p.guard_once) out.emplace_back("--guard-once", "");
@@ -87,6 +88,7 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
   set(p->relax, s.relax, "--relax");
   set(p->step, s.step, "--step");
   set(p->pull, s.pull, "--pull");
+  set(p->edge_unit, s.edge_unit, "--edge-unit");
   set(p->guard_rings, s.guard_rings, "--guard-rings");
   set(p->base_rings, s.base_rings, "--base-rings");
   if (p->guard_once) s.guard_once = true;  // moot under --no-guard, which turns every guard off

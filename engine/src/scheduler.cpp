@@ -145,10 +145,11 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 }
 
 namespace {
-// untangle, with `tree` a broad phase on F's triangles (refitted here) and `allowed` F's own
-// crossing pairs, sorted.
+// untangle, with `tree` a broad phase on F's triangles (refitted here), `allowed` F's own
+// crossing pairs, sorted, and `rings` rings around each crossing pair's corners moved with them.
 Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, const Points& to, int max_rounds,
-                     int* moved, int* crossing_left, const std::vector<std::pair<int, int>>& allowed, bool float32) {
+                     int* moved, int* crossing_left, const std::vector<std::pair<int, int>>& allowed, bool float32,
+                     int rings) {
   const Points& P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
   Points X = to;  // only the rows untangle moves change, so the rest stay exactly as given
@@ -157,7 +158,8 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
     if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
   std::vector<char> touched(n, 0);
   if (max_rounds > 0 && !crossing.empty()) {
-    // Each round touches the corners of the crossing pairs and the triangles around them only.
+    // Each round touches the corners of the crossing pairs, `rings` rings around them and the
+    // triangles around those only.
     std::vector<int> vface_start(n + 1, 0), vface(3 * static_cast<size_t>(nf));
     for (int f = 0; f < nf; ++f)
       for (int c = 0; c < 3; ++c) ++vface_start[faces(f, c) + 1];
@@ -171,7 +173,9 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
     Points sum = Points::Zero(n, 3);
     Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
     std::vector<char> changed_mark(nf, 0);
-    std::vector<int> corners;  // the vertices of this round's crossing pairs
+    std::vector<int> corners;  // the vertices of this round's crossing pairs, and `rings` rings around them
+    std::vector<int> stamp(n, -1);  // round * (rings + 1) + the ring a vertex joined this round in
+    const auto& mesh = F.openmesh();
     for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
       // Each corner of a crossing pair goes halfway to the pair's mean offset from F (averaged
       // over the pairs it is in): the pair's relative offset halves, toward F's relative position,
@@ -184,9 +188,26 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
         for (int f : {pr.first, pr.second})
           for (int c = 0; c < 3; ++c) {
             const int v = faces(f, c);
-            if (count[v] == 0) corners.push_back(v);
+            if (count[v] == 0) corners.push_back(v), stamp[v] = round * (rings + 1);
             sum.row(v) += mean, count[v] += 1;
           }
+      }
+      // Ring r + 1 takes the mean offsets of its neighbours in ring r: on a dense mesh a crossing
+      // is many triangles deep, and moving its corners alone dents it a triangle at a time.
+      for (size_t r = 0, begin = 0; r < static_cast<size_t>(rings); ++r) {
+        const size_t end = corners.size();
+        const int ring = round * (rings + 1) + static_cast<int>(r) + 1;
+        for (size_t i = begin; i < end; ++i) {
+          const int v = corners[i];
+          const Eigen::RowVector3d mean = sum.row(v) / count[v];
+          for (auto nb : mesh.vv_range(mesh.vertex_handle(v))) {
+            const int u = nb.idx();
+            if (count[u] > 0 && stamp[u] != ring) continue;
+            if (count[u] == 0) corners.push_back(u), stamp[u] = ring;
+            sum.row(u) += mean, count[u] += 1;
+          }
+        }
+        begin = end;
       }
       std::sort(corners.begin(), corners.end());  // the vertices in order, as a scan would visit them
       std::vector<int> changed;  // the triangles with a corner moved
@@ -216,11 +237,21 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
   std::unique_ptr<TriangleTree> own;
   if (!tree) own = std::make_unique<TriangleTree>(faces, F.positions()), tree = own.get();
   const std::vector<std::pair<int, int>> allowed = given ? *given : tree->pairs(F.positions());
-  return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, allowed, float32);
+  return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, allowed, float32, 0);
 }
 
-double resolve_radius(const SchedulerOptions& o, const Mesh& F) {
-  return o.radius > 0 ? o.radius : o.radius_edges * F.mean_edge_length();
+double unit_edge(const SchedulerOptions& o, const Mesh& F, const BasePoints& base) {
+  if (o.edge_unit == "mesh") return F.mean_edge_length();
+  if (o.edge_unit != "face") throw InputError("unknown edge unit '" + o.edge_unit + "' (valid: face, mesh)");
+  // The ICT face model's mesh of 9.4k vertices: its 32 base points spread 13.0 of its mean edges.
+  constexpr double kEdgesPerSpread = 13.0;
+  const double e = base.ref_spread() / kEdgesPerSpread;
+  if (!(e > 0)) throw InputError("--edge-unit face: the base points on F do not spread (give --edge-unit mesh)");
+  return e;
+}
+
+double resolve_radius(const SchedulerOptions& o, const Mesh& F, const BasePoints& base) {
+  return o.radius > 0 ? o.radius : o.radius_edges * unit_edge(o, F, base);
 }
 
 double step_fraction(const std::string& rule, int k, int K) {
@@ -238,12 +269,15 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
   if (options_.iterations < 1) throw InputError("--iterations must be at least 1");
   if (!(options_.relax > 0)) throw InputError("--relax must be positive");
   step_fraction(options_.step, 1, 1);  // validates the rule up front
+  if (options_.edge_unit != "face" && options_.edge_unit != "mesh")
+    throw InputError("unknown edge unit '" + options_.edge_unit + "' (valid: face, mesh)");
 }
 
 TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
                               const Points* start, const std::vector<double>* heights) {
   const int K = options_.iterations;
-  const double D = resolve_radius(options_, F);
+  const double D = resolve_radius(options_, F, base);
+  const double edge_ratio = F.mean_edge_length() / unit_edge(options_, F, base);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
   if (start && (start->rows() != F.n_vertices() || !start->allFinite()))
     throw std::logic_error("Scheduler::run: the start shape must be finite and have F's vertex count");
@@ -281,6 +315,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     ctx.K = K;
     ctx.radius = D;
     ctx.step = 1.0;
+    ctx.edge_ratio = edge_ratio;
     ctx.base = &base;
     const Points P = R.positions();
     const PointIndex mesh_index(P);
@@ -310,6 +345,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     ctx.relax = ctx.relaxed ? options_.relax : 1.0;
     ctx.radius = D * ctx.relax;
     ctx.step = step_fraction(options_.step, k, K);
+    ctx.edge_ratio = edge_ratio;
     ctx.base = &base;
     const Points P = R.positions();
     const PointIndex mesh_index(P);
@@ -378,8 +414,14 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         // only: a fit that crosses nowhere may still flip a few triangles where B's face folds
         // (the shared ground truths flip 10-36 of F's), and the guard's halvings toward F cost
         // a region its whole fit.
+        // On a mesh denser than the unit edge, a crossing is more triangles deep: untangle moves
+        // the rings within about a unit edge of each crossing pair along with it, and takes as
+        // many more rounds as the mesh is denser (c04 at 4 and 16 times the vertices: 106 and
+        // 357 rounds, where 9.4k takes 84).
+        const double denser = std::max(1.0, 1.0 / edge_ratio);
+        const int rings = static_cast<int>(std::lround(denser)) - 1, rounds = static_cast<int>(std::lround(100 * denser));
         int left = 0;
-        next = untangle_with(F, faces, *tree_, next, 100, &rep.untangled, &left, allowed, false);
+        next = untangle_with(F, faces, *tree_, next, rounds, &rep.untangled, &left, allowed, false, rings);
         if (left > 0) next = guarded_step(R, faces, *tree_, rest, rest, next, allowed, options_.guard_rings, false, rep);
       } else {
         next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);

@@ -276,17 +276,17 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
-  s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F));
+  s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F, s.neutral.base));
   s.surface.points = s.neutral.T.points;
   s.surface.on_border = s.neutral.T.on_border;
   s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
   s.transfer->precompute(F);
   if (opt_.flow_spacing > 0) {
     DepthFlowOptions fo;
-    fo.spacing = opt_.flow_spacing * F.mean_edge_length();
+    fo.spacing = opt_.flow_spacing * unit_edge(sched, F, s.neutral.base);
     fo.prior = opt_.flow_prior;
     fo.rounds = opt_.flow_rounds;
-    s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F), fo);
+    s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F, s.neutral.base), fo);
     s.R0_normals.resize(F.n_vertices(), 3);
     for (int v = 0; v < F.n_vertices(); ++v) s.R0_normals.row(v) = s.rest.normal(v).transpose();
     s.flow_low_pass = LowPass(F, opt_.flow_spacing);

@@ -7,7 +7,8 @@
 // `laplacian`, which keeps F's Laplacian coordinates in F's orientation (so a turned region
 // shears), ARAP lets every one-ring turn and only penalises stretch: a rigid motion costs nothing.
 // Cotangent weights are dimensionless and every term is in length², so every weight is
-// dimensionless and the same defaults hold in metres or millimetres.
+// dimensionless and the same defaults hold in metres or millimetres. They are set for the edge of
+// SchedulerOptions::edge_unit and scaled by IterationContext::edge_ratio.
 //
 // Local/global iterations: the local step fits R_i to the current p' (a 3x3 polar
 // decomposition per vertex), the global step solves the sparse system
@@ -134,14 +135,17 @@ class Arap final : public Deformation {
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
-               const IterationContext&) override {
+               const IterationContext& ctx) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
     const int n = R.n_vertices();
     if (n != rest_.rows()) throw std::logic_error("arap: solve on a mesh other than the precomputed one");
 
-    // The soft terms: fixed for this solve, so the matrix is factored once here.
-    const SoftTerms terms = soft_terms(P, pairs, w_, base, wb_, stay_);
+    // The soft terms: fixed for this solve, so the matrix is factored once here. The cotangent
+    // energy is the same at any density, a positional term's grows with the vertex count: the
+    // weights, as the edge ratio, keep the two in balance.
+    const double r = ctx.edge_ratio;
+    const SoftTerms terms = soft_terms(P, pairs, r * w_, base, r * wb_, r * stay_);
     const Eigen::MatrixXd& soft = terms.rhs;
     system_.factorize(terms.diag, "arap");
 

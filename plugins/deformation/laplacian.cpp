@@ -2,7 +2,8 @@
 //   |L p' - δ|² + stay² |p' - p_R|² + Σ_pairs w² |p'_v - u|² + Σ_base w_b² |p'_v - u|²
 // with δ = L p_F, so R keeps F's Laplacian coordinates ("R has normal face shape"), and the
 // small `stay` term holds still what no constraint reaches (and keeps the system regular).
-// L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless.
+// L is normalised (rows sum to 0, diagonal 1), so every weight is dimensionless; each is set for
+// the edge of SchedulerOptions::edge_unit and scaled by the square of IterationContext::edge_ratio.
 // Precompute: L, Lᵀδ and the symbolic factorisation of LᵀL + diag. Solve: refactor values only.
 // With unmatched=hold every vertex carries the pair weight w, a vertex without a pair toward
 // where it is now: the system's diagonal then changes only with the set of base points, so one
@@ -124,14 +125,18 @@ class Laplacian final : public Deformation {
                const IterationContext& ctx) override {
     const Points P = R.positions();
     if (pairs.empty() && base.empty()) return P;
+    // The normalised Laplacian of a smooth shape change falls with the square of the edge
+    // length, and so its energy per vertex with the fourth power, while a positional term's
+    // does not: the weights, as the square of the edge ratio, keep the two in balance.
+    const double s = ctx.edge_ratio * ctx.edge_ratio, w = s * w_, wb = s * wb_, stay = s * stay_;
     if (hold_ && pairs.empty()) {
       // The base points' warm start: only `stay` on the other vertices, toward where they are
       // (hold) or toward F (rest, so that a video's frame does not remember the last one).
-      const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w_, base, wb_, stay_);
+      const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w, base, wb, stay);
       // The iterations' system: every vertex has one pair or is held, so its diagonal is known
       // now (made the same way, to the bit, so that the first iteration finds it factored). It
       // is factored beside this one, on another core, not after it.
-      const Eigen::VectorXd held_diag = soft_terms(P, held(P, {}), w_, base, wb_, stay_).diag;
+      const Eigen::VectorXd held_diag = soft_terms(P, held(P, {}), w, base, wb, stay).diag;
       std::future<void> iterations =
           std::async(std::launch::async, [&] { system_.factorize(held_diag, "laplacian"); });
       warm_.factorize(soft.diag, "laplacian");
@@ -143,7 +148,7 @@ class Laplacian final : public Deformation {
     // With rest, a vertex without a pair is held where the warm start put it (toward F when
     // there was none): the base points' motion stays where the depth says nothing.
     const Points& anchor = !to_rest_ ? P : warm_result_.rows() == P.rows() ? warm_result_ : rest_;
-    const SoftTerms soft = soft_terms(P, hold_ ? held(anchor, pairs) : pairs, w_, base, wb_, stay_);
+    const SoftTerms soft = soft_terms(P, hold_ ? held(anchor, pairs) : pairs, w, base, wb, stay);
     if (ctx.k == ctx.K) warm_result_.resize(0, 3);  // the run ends: the next starts afresh
     system_.factorize(soft.diag, "laplacian");
     return system_.solve(Ltdelta_ + soft.rhs);

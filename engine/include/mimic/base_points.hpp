@@ -30,6 +30,9 @@ struct BasePoints {
   // The usable target base points' RMS spread about their centroid over the reference's: about
   // 1 for two faces in one unit, 1000 for a mesh in millimetres and a target in metres.
   double spread_ratio() const;
+  // The RMS distance of the reference side's points (every l, usable or not: the target's gaps
+  // must not change it) from their centroid, in F's units; a face's size, whatever F's density.
+  double ref_spread() const;
   // For a rigid alignment (or none), which keeps T's scale: throws InputError naming both files
   // when spread_ratio() is beyond 3 either way. Call after validate().
   void check_scale(const std::string& ref_file, const std::string& target_file) const;

@@ -20,7 +20,7 @@ struct Preset {
   // meaning as in SchedulerOptions.
   std::optional<int> iterations;
   std::optional<double> radius_edges, relax;
-  std::optional<std::string> step, pull;
+  std::optional<std::string> step, pull, edge_unit;
   std::optional<int> guard_rings, base_rings;
   bool guard_once = false;  // --guard-once
 };

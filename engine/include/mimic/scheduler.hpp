@@ -12,8 +12,17 @@ namespace mimic {
 
 struct SchedulerOptions {
   int iterations = 6;         // K
-  double radius = 0.0;        // D, world units; <= 0 means radius_edges * mean edge length of F
-  double radius_edges = 1.5;  // D in mean edge lengths of F, used when radius <= 0
+  double radius = 0.0;        // D, world units; <= 0 means radius_edges * unit_edge(...)
+  double radius_edges = 1.5;  // D in edges of `edge_unit`, used when radius <= 0
+  // The edge that D and the deformation's weights are counted in. "face": a face mesh's nominal
+  // edge, 1/13 of the spread of F's base points (BasePoints::ref_spread; the ICT face's 9.4k-vertex
+  // mesh has that mean edge), whatever F's density. A denser mesh of the same face then searches
+  // as far and weighs its terms alike (IterationContext::edge_ratio), and so fits alike: counted in
+  // F's own edges, a fit at 16 times the vertices searched a quarter as far and its Laplacian held
+  // 256 times less against the data (README, "Speed"). "mesh": F's own mean edge, as the slides
+  // have it, and for a shape that is not a face. The face presets (default, two-fits, video)
+  // count in "face".
+  std::string edge_unit = "mesh";
   double relax = 2.0;         // factor on D at k = K (the slides' relaxed last pass); 1 = none
   // How far a constrained vertex goes toward its target point at iteration k:
   // "linear": k/K (DESIGN.md's reading), "full": all the way every time,
@@ -155,8 +164,11 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* move
                 int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr,
                 bool float32 = false, TriangleTree* tree = nullptr);
 
+// The edge D and the weights are counted in under `o.edge_unit` (world units): F's mean edge, or
+// 1/13 of the spread of `base`'s reference side; throws InputError on an unknown unit.
+double unit_edge(const SchedulerOptions& o, const Mesh& F, const BasePoints& base);
 // The radius the scheduler will use for F under `o` (world units).
-double resolve_radius(const SchedulerOptions& o, const Mesh& F);
+double resolve_radius(const SchedulerOptions& o, const Mesh& F, const BasePoints& base);
 // Step fraction at iteration k of K for the rule `rule`; throws InputError on an unknown rule.
 double step_fraction(const std::string& rule, int k, int K);
 

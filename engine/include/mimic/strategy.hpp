@@ -18,6 +18,11 @@ struct IterationContext {
   double relax = 1.0;    // factor on the search criteria this iteration (1 unless relaxed)
   double radius = 0.0;   // D for this iteration, world units, relaxation already applied
   double step = 1.0;     // fraction of the way a constrained vertex moves this iteration
+  // F's mean edge over the edge the weights are set for (SchedulerOptions::edge_unit); 1 when
+  // they are set for F's own. A deformation whose balance of terms depends on the edge length
+  // scales its weights by a power of this (`laplacian`: the square), so that a denser mesh of
+  // one face fits alike.
+  double edge_ratio = 1.0;
   const BasePoints* base = nullptr;         // r'_l follow R; r_l are in R's frame
   const PointIndex* mesh_index = nullptr;  // kd-tree over R's current vertex positions
 };
