@@ -22,8 +22,8 @@ cases=("$@")
 rows=()
 [ ${#cases[@]} -gt 0 ] || cases=(../shared/data/faces/c*/)
 
-echo "| case | vertices | wall (s) | peak (MB) | load | align | search | filter | deform | guard | measure | fit all (mm) | transfer moving (mm) |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| case | vertices | wall (s) | peak (MB) | load | align | search | filter | deform | guard | measure | fit shape face (mm) | fit all (mm) | transfer moving (mm) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for c in "${cases[@]}"; do
   c=${c%/}
   name=$(basename "$c" | cut -d_ -f1-3)
@@ -34,13 +34,15 @@ for c in "${cases[@]}"; do
       for f in A_neutral A_expr_groundtruth B_expr_groundtruth; do cp "$c/$f.obj" "$d/$f.obj"; done
     else
       "$OUT/subdivide" "$s" "$c/A_neutral.obj" "$d/A_neutral.obj" "$c/A_expr_groundtruth.obj" "$d/A_expr_groundtruth.obj" \
-        "$c/B_expr_groundtruth.obj" "$d/B_expr_groundtruth.obj" >/dev/null
+        "$c/B_expr_groundtruth.obj" "$d/B_expr_groundtruth.obj" > /dev/null 2> >(grep -v '^\[OBJWriter\] : write file' >&2)
     fi
     # shellcheck disable=SC2086
     /usr/bin/time -f "%e %M" -o "$d/time.txt" "$MIMIC" -q transfer -r "$d/A_neutral.obj" -t "$c/B_expr_depth.png" \
       --camera "$c/camera.json" --base-ref "$c/A_landmarks.txt" --base-target "$c/B_landmarks.txt" \
       ${MIMIC_ARGS:-} -o "$d/R.obj"
-    "$MIMIC" eval --result "$d/R.obj" --truth "$d/B_expr_groundtruth.obj" --reference "$d/A_neutral.obj" --json "$d/fit.json" >/dev/null
+    # The shape measure's face: the ICT narrow face, ids 0..6705, which a subdivision keeps.
+    "$MIMIC" eval --result "$d/R.obj" --truth "$d/B_expr_groundtruth.obj" --reference "$d/A_neutral.obj" --json "$d/fit.json" \
+      --face-vertices 6706 >/dev/null
     "$MIMIC" eval --result "$d/R.obj" --truth "$d/A_expr_groundtruth.obj" --reference "$d/A_neutral.obj" --json "$d/transfer.json" >/dev/null
     python3 - "$d" "$name" <<'PY'
 import json, sys
@@ -50,11 +52,12 @@ r = json.load(open(d + "/R.report.json"))
 ms = r["totals"]["ms"]
 fit, tr = json.load(open(d + "/fit.json")), json.load(open(d + "/transfer.json"))
 json.dump({"case": name, "vertices": r["inputs"]["vertices"], "wall_s": float(wall), "peak_mb": int(kb) / 1024,
-           "ms": ms, "fit_all_mm": fit["mean_mm"], "transfer_moving_mm": tr["moving_mean_mm"]},
+           "ms": ms, "fit_all_mm": fit["mean_mm"], "fit_shape_face_mm": fit["shape"]["face_mean_mm"],
+           "transfer_moving_mm": tr["moving_mean_mm"]},
           open(d + "/row.json", "w"))
 cols = [name, str(r["inputs"]["vertices"]), "%.2f" % float(wall), "%.0f" % (int(kb) / 1024)]
 cols += ["%.0f" % ms[k] for k in ("load", "align", "search", "filter", "deform", "guard", "measure")]
-cols += ["%.2f" % fit["mean_mm"], "%.2f" % tr["moving_mean_mm"]]
+cols += ["%.2f" % fit["shape"]["face_mean_mm"], "%.2f" % fit["mean_mm"], "%.2f" % tr["moving_mean_mm"]]
 print("| " + " | ".join(cols) + " |")
 PY
     rows+=("$d/row.json")

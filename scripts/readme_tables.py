@@ -298,11 +298,11 @@ def scaling(args):
     rows, first = [], {}
     for r in load(args[0])["rows"]:
         base = first.setdefault(r["case"], r)
-        rows.append([f"{r['vertices']:,}", f2(r["wall_s"]), f"{r['wall_s'] / base['wall_s']:.1f}",
-                     f0(r["peak_mb"])] + [f0(r["ms"].get(k, 0.0)) for k in ("load", "search", "deform", "guard", "measure")]
-                    + [f2(r["fit_all_mm"]), f2(r["transfer_moving_mm"])])
-    return table(["vertices", "wall (s)", "× smallest", "peak (MB)", "load", "search", "deform", "guard", "measure",
-                  "fit all (mm)", "transfer moving (mm)"], rows)
+        rows.append([r["case"], f"{r['vertices']:,}", f2(r["wall_s"]), f"{r['wall_s'] / base['wall_s']:.1f}",
+                     f0(r["peak_mb"])] + [f0(r["ms"].get(k, 0.0)) for k in ("load", "search", "deform", "guard")]
+                    + [f2(r["fit_shape_face_mm"]), f2(r["fit_all_mm"]), f2(r["transfer_moving_mm"])])
+    return table(["case", "vertices", "wall (s)", "× smallest", "peak (MB)", "load", "search", "deform", "guard",
+                  "fit shape face (mm)", "fit all (mm)", "transfer moving (mm)"], rows)
 
 
 def sequences(args):

@@ -644,7 +644,12 @@ struct MovingTriangles::Impl {
   Triangles faces;
   std::vector<Box> boxes;         // each triangle's box now
   BoxTree still;                  // every triangle, on the shape they started from
-  std::unique_ptr<BoxTree> moving;  // the moved triangles (moved's order), on their boxes now
+  // The moved triangles, on their boxes now: the first `built` of `moved` in `moving` (refitted
+  // as they move on), the rest in `recent` (rebuilt, small). An untangle round moves the same
+  // few thousand triangles again and again, and rebuilding the tree of all of them every round
+  // was a sixth of a fit's time at 148k vertices.
+  std::unique_ptr<BoxTree> moving, recent;
+  size_t built = 0;
   std::vector<int> moved;
   std::vector<char> moved_mark;   // whether it moved since the start (then in `moving`, not `still`)
   std::vector<int> stamp;
@@ -667,10 +672,20 @@ void MovingTriangles::move(const Points& positions, const std::vector<int>& chan
     if (!m.moved_mark[f]) m.moved_mark[f] = 1, m.moved.push_back(f);
   }
   if (changed.empty()) return;
-  std::vector<Box> moved_boxes;
-  moved_boxes.reserve(m.moved.size());
-  for (int f : m.moved) moved_boxes.push_back(m.boxes[f]);
-  m.moving = std::make_unique<BoxTree>(moved_boxes);
+  auto boxes_of = [&](size_t from, size_t to) {
+    std::vector<Box> out;
+    out.reserve(to - from);
+    for (size_t i = from; i < to; ++i) out.push_back(m.boxes[m.moved[i]]);
+    return out;
+  };
+  if (m.moved.size() - m.built > m.built / 4) {  // many new ones: all in one tree again
+    m.built = m.moved.size();
+    m.moving = std::make_unique<BoxTree>(boxes_of(0, m.built));
+    m.recent.reset();
+    return;
+  }
+  m.moving->refit(boxes_of(0, m.built));
+  m.recent = m.moved.size() > m.built ? std::make_unique<BoxTree>(boxes_of(m.built, m.moved.size())) : nullptr;
 }
 
 std::vector<std::pair<int, int>> MovingTriangles::pairs_involving(const Points& positions,
@@ -687,6 +702,7 @@ std::vector<std::pair<int, int>> MovingTriangles::pairs_involving(const Points& 
     // A moved triangle's box in `still` is stale: it is found in `moving` instead.
     m.still.overlapping(m.boxes[f], [&](int g) { if (!m.moved_mark[g]) test(g); });
     if (m.moving) m.moving->overlapping(m.boxes[f], [&](int i) { test(m.moved[i]); });
+    if (m.recent) m.recent->overlapping(m.boxes[f], [&](int i) { test(m.moved[m.built + i]); });
   }
   std::sort(out.begin(), out.end());
   return out;

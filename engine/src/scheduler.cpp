@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <stdexcept>
 
@@ -295,13 +296,25 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   TransferResult result;
   if (rest_.rows() != rest.rows() || rest_ != rest || faces_.rows() != F.n_faces()) {
     const auto t0 = Clock::now();
-    p_.deformation->precompute(F);
     faces_ = F.faces();
     // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
     // One broad phase for every guard round of every iteration: the deformations keep F's
-    // topology, so the tree built on F is refitted to each shape rather than rebuilt.
-    tree_ = options_.guard ? std::make_unique<TriangleTree>(faces_, rest) : nullptr;
-    allowed_ = options_.guard ? tree_->pairs(rest) : std::vector<std::pair<int, int>>{};
+    // topology, so the tree built on F is refitted to each shape rather than rebuilt. Found on
+    // the other core while the deformation factors (its ordering runs on one).
+    std::future<void> guard_part;
+    tree_.reset(), allowed_.clear();
+    if (options_.guard)
+      guard_part = std::async(std::launch::async, [&] {
+        tree_ = std::make_unique<TriangleTree>(faces_, rest);
+        allowed_ = tree_->pairs(rest);
+      });
+    try {
+      p_.deformation->precompute(F);
+    } catch (...) {
+      if (guard_part.valid()) guard_part.wait();
+      throw;
+    }
+    if (guard_part.valid()) guard_part.get();
     rest_ = rest;
     result.ms_precompute = ms_since(t0);
   }

@@ -17,7 +17,6 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <stdexcept>
 
 #include "mimic/registry.hpp"
@@ -134,13 +133,12 @@ class Laplacian final : public Deformation {
       // (hold) or toward F (rest, so that a video's frame does not remember the last one).
       const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w, base, wb, stay);
       // The iterations' system: every vertex has one pair or is held, so its diagonal is known
-      // now (made the same way, to the bit, so that the first iteration finds it factored). It
-      // is factored beside this one, on another core, not after it.
-      const Eigen::VectorXd held_diag = soft_terms(P, held(P, {}), w, base, wb, stay).diag;
-      std::future<void> iterations =
-          std::async(std::launch::async, [&] { system_.factorize(held_diag, "laplacian"); });
+      // now (made the same way, to the bit, so that the first iteration finds it factored). One
+      // after the other, each with both cores in its BLAS: factored side by side on the two
+      // cores they took 55-72 ms at 9.4k vertices and 1.1-1.6 s at 148k, one after the other
+      // 48-55 ms and 1.35 s.
       warm_.factorize(soft.diag, "laplacian");
-      iterations.get();
+      system_.factorize(soft_terms(P, held(P, {}), w, base, wb, stay).diag, "laplacian");
       Points out = warm_.solve(Ltdelta_ + soft.rhs);
       if (to_rest_) warm_result_ = out;
       return out;

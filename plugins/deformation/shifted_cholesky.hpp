@@ -21,8 +21,8 @@ namespace mimic {
 // 5000 on a face mesh of 10k vertices), with or without threads to run it on; each costs a
 // futex call, and waking a team on 2 busy cores costs more. That was a third of a
 // factorisation's time. While one of these lives, parallel regions run inline. The setting is
-// the process's (libgomp keeps one), so the guards count: two threads factoring at once (see
-// `laplacian`) restore it only when the last one ends.
+// the process's (libgomp keeps one), so the guards count: two threads factoring at once
+// restore it only when the last one ends.
 class SerialOpenMP {
  public:
   SerialOpenMP() {
