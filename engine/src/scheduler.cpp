@@ -177,6 +177,42 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
     std::vector<int> corners;  // the vertices of this round's crossing pairs, and `rings` rings around them
     std::vector<int> stamp(n, -1);  // round * (rings + 1) + the ring a vertex joined this round in
     const auto& mesh = F.openmesh();
+    // F's own contacts (where a closed mouth's corners cross themselves in F) and rings + 1 rings
+    // around them, as connected patches. There F's own triangles lie a hair apart, and a pair
+    // that crosses halves its way back for hundreds of rounds on a dense mesh (c04 at 148k
+    // vertices: 357 rounds, every pair left after 150 of them within 0.4 mm of F's own). After
+    // kPatience rounds, a patch with a crossing pair goes back to F's own shape, moved as one
+    // by its mean offset: F's shape there crosses only where F does.
+    constexpr int kPatience = 30;
+    std::vector<int> patch_of(n, -1);
+    std::vector<std::vector<int>> patches;
+    {
+      std::vector<char> near(n, 0);
+      std::vector<int> front;
+      for (const auto& pr : allowed)
+        for (int f : {pr.first, pr.second})
+          for (int c = 0; c < 3; ++c)
+            if (!near[faces(f, c)]) near[faces(f, c)] = 1, front.push_back(faces(f, c));
+      for (int r = 0; r <= rings; ++r) {
+        std::vector<int> next;
+        for (int v : front)
+          for (auto nb : mesh.vv_range(mesh.vertex_handle(v)))
+            if (!near[nb.idx()]) near[nb.idx()] = 1, next.push_back(nb.idx());
+        front.swap(next);
+      }
+      for (int v = 0; v < n; ++v) {
+        if (!near[v] || patch_of[v] >= 0) continue;
+        patches.emplace_back(1, v);
+        patch_of[v] = static_cast<int>(patches.size()) - 1;
+        for (size_t i = 0; i < patches.back().size(); ++i)
+          for (auto nb : mesh.vv_range(mesh.vertex_handle(patches.back()[i])))
+            if (near[nb.idx()] && patch_of[nb.idx()] < 0)
+              patch_of[nb.idx()] = patch_of[v], patches.back().push_back(nb.idx());
+        std::sort(patches.back().begin(), patches.back().end());
+      }
+    }
+    std::vector<char> snap(patches.size(), 0);
+    std::vector<int> snapped;  // this round's patches going back to F's shape
     for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
       // Each corner of a crossing pair goes halfway to the pair's mean offset from F (averaged
       // over the pairs it is in): the pair's relative offset halves, toward F's relative position,
@@ -191,6 +227,8 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
             const int v = faces(f, c);
             if (count[v] == 0) corners.push_back(v), stamp[v] = round * (rings + 1);
             sum.row(v) += mean, count[v] += 1;
+            if (round >= kPatience && patch_of[v] >= 0 && !snap[patch_of[v]])
+              snap[patch_of[v]] = 1, snapped.push_back(patch_of[v]);
           }
       }
       // Ring r + 1 takes the mean offsets of its neighbours in ring r: on a dense mesh a crossing
@@ -212,14 +250,27 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
       }
       std::sort(corners.begin(), corners.end());  // the vertices in order, as a scan would visit them
       std::vector<int> changed;  // the triangles with a corner moved
-      for (int v : corners) {
-        X.row(v) = P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v];
+      auto moved_to = [&](int v, const Eigen::RowVector3d& x) {
+        X.row(v) = x;
         if (float32) X.row(v) = X.row(v).cast<float>().cast<double>();
         touched[v] = 1;
-        sum.row(v).setZero(), count[v] = 0;
         for (int i = vface_start[v]; i < vface_start[v + 1]; ++i)
           if (!changed_mark[vface[i]]) changed_mark[vface[i]] = 1, changed.push_back(vface[i]);
+      };
+      std::sort(snapped.begin(), snapped.end());
+      for (int c : snapped) {
+        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+        for (int v : patches[c]) mean += X.row(v) - P.row(v);
+        mean /= static_cast<double>(patches[c].size());
+        for (int v : patches[c]) moved_to(v, P.row(v) + mean);
       }
+      for (int v : corners) {
+        if (patch_of[v] < 0 || !snap[patch_of[v]])
+          moved_to(v, P.row(v) + 0.5 * (X.row(v) - P.row(v)) + 0.5 * sum.row(v) / count[v]);
+        sum.row(v).setZero(), count[v] = 0;
+      }
+      for (int c : snapped) snap[c] = 0;
+      snapped.clear();
       moving.move(X, changed);
       update_crossings(crossing, changed_mark, moving.pairs_involving(X, changed), allowed);
       for (int f : changed) changed_mark[f] = 0;

@@ -151,7 +151,9 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // surfaces in contact in F (lips closed at the mouth corners, lids, a fold) that an expression
 // presses together, where the smallest change that keeps them apart is to share their motion;
 // holding them back at F instead costs the whole motion of the region (on the shared smile,
-// 2.91 against 2.10 mm on the moving vertices). The result may still cross after `max_rounds`
+// 2.91 against 2.10 mm on the moving vertices). Where F crosses itself, its triangles lie a
+// hair apart: after 30 rounds a patch around such a contact that still crosses takes F's own
+// shape there, moved as one by its mean offset. The result may still cross after `max_rounds`
 // (`crossing_left` counts the pairs): then follow with guard_toward. `moved` counts the vertices
 // changed.
 // `allowed`: F's own intersecting pairs (self_intersecting_pairs of F, sorted) where the caller
