@@ -10,7 +10,11 @@
 #include <sstream>
 #include <vector>
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+
 #include "helpers.hpp"
+#include "mimic/io.hpp"
 #include "mimic/job.hpp"
 #include "png_writer.hpp"
 
@@ -334,4 +338,43 @@ TEST_CASE("faces: aligning on the nose and eye corners puts B's head nearer its 
                                        << worst_all << " mm");
   CHECK(sum_auto < sum_all);
   CHECK(worst_auto < worst_all);
+}
+
+TEST_CASE("faces: the smile on a mesh four times as dense fits as the 9.4k one does, counted in face edges") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  // A's neutral mesh and B's truth, Loop-subdivided once (37k vertices): a subdivision depends on
+  // the topology alone, so the truth stays exact, and the original vertices keep their ids, so
+  // the base points and the narrow face (ids 0..6705) stay what they were.
+  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir();
+  for (const char* name : {"A_neutral", "B_expr_groundtruth"}) {
+    mimic::TriMesh m = mimic::read_mesh(c + "/" + name + ".obj").openmesh();
+    OpenMesh::Subdivider::Uniform::LoopT<mimic::TriMesh, double> loop;
+    loop.attach(m);
+    loop(1);
+    loop.detach();
+    REQUIRE(OpenMesh::IO::write_mesh(m, dir + "/" + name + ".obj", OpenMesh::IO::Options(), 10));
+  }
+  // The fit's face shape (mm) and how many vertices the guard held back, for F and truth in `at`.
+  auto fit = [&](const std::string& at, const std::string& extra) {
+    const std::string out = dir + "/R" + std::to_string(std::hash<std::string>{}(at + extra)) + ".obj";
+    const auto r = run_mimic("-q transfer -r " + at + "/A_neutral.obj -t " + c + "/B_expr_depth.png --camera " + c +
+                             "/camera.json --base-ref " + c + "/A_landmarks.txt --base-target " + c +
+                             "/B_landmarks.txt -o " + out + " " + extra);
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    const auto e = run_mimic("eval --result " + out + " --truth " + at + "/B_expr_groundtruth.obj --reference " + at +
+                             "/A_neutral.obj --face-vertices 6706 --json " + out + ".json");
+    REQUIRE(e.code == 0);
+    const auto report = nlohmann::json::parse(read_file(out.substr(0, out.size() - 4) + ".report.json"));
+    return std::make_pair(nlohmann::json::parse(read_file(out + ".json"))["shape"]["face_mean_mm"].get<double>(),
+                          report["iterations"].back()["held_back"].get<int>());
+  };
+  const auto coarse = fit(c, ""), dense = fit(dir, ""), dense_mesh_edges = fit(dir, "--edge-unit mesh");
+  MESSAGE("face shape (mm): 9.4k " << coarse.first << ", 37k " << dense.first << ", 37k in its own edges "
+                                   << dense_mesh_edges.first << " (held back: " << dense.second << ", "
+                                   << dense_mesh_edges.second << ")");
+  CHECK(dense.first < coarse.first + 0.05);
+  CHECK(dense.second == 0);  // untangle undid every crossing: the guard held nothing back
+  CHECK(dense_mesh_edges.first > coarse.first + 0.5);
 }
