@@ -134,9 +134,9 @@ class Laplacian final : public Deformation {
       const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w, base, wb, stay);
       // The iterations' system: every vertex has one pair or is held, so its diagonal is known
       // now (made the same way, to the bit, so that the first iteration finds it factored). One
-      // after the other, each with both cores in its BLAS: factored side by side on the two
-      // cores they took 55-72 ms at 9.4k vertices and 1.1-1.6 s at 148k, one after the other
-      // 48-55 ms and 1.35 s.
+      // after the other: side by side on the two cores they took longer (55-72 ms at 9.4k
+      // vertices and 1.1-1.6 s at 148k, against 48-55 ms and 1.35 s), each first touching a
+      // factor's worth of new memory, which is dear on this machine.
       warm_.factorize(soft.diag, "laplacian");
       system_.factorize(soft_terms(P, held(P, {}), w, base, wb, stay).diag, "laplacian");
       Points out = warm_.solve(Ltdelta_ + soft.rhs);
