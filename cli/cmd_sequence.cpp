@@ -91,7 +91,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
                   "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
       ->check(kPositive)->capture_default_str();
   cmd->add_option("--flow-spacing", st->seq.flow_spacing,
-                  "follow the skin's motion along itself from the depth: nodes this many mean edges apart (0: off); the slide is low-passed over as many edges")
+                  "follow the skin's motion along itself from the depth: nodes this many edges apart (the fit's --edge-unit; 0: off); the slide is low-passed over as far")
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--flow-prior", st->seq.flow_prior, "each flow node's pull toward the fit's motion")
       ->check(kPositive)->capture_default_str();

@@ -651,7 +651,7 @@ struct MovingTriangles::Impl {
   std::unique_ptr<BoxTree> moving, recent;
   size_t built = 0;
   std::vector<int> moved;
-  std::vector<char> moved_mark;   // whether it moved since the start (then in `moving`, not `still`)
+  std::vector<char> moved_mark;   // whether it moved since the start (then in `moving` or `recent`, not `still`)
   std::vector<int> stamp;
   int query = 0;
   Impl(const Triangles& f, std::vector<Box> b)

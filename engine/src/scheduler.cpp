@@ -5,6 +5,7 @@
 #include <cmath>
 #include <future>
 #include <memory>
+#include <omp.h>
 #include <stdexcept>
 
 #include "mimic/error.hpp"
@@ -331,6 +332,8 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   const double D = resolve_radius(options_, F, base);
   const double edge_ratio = F.mean_edge_length() / unit_edge(options_, F, base);
   if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
+  if (!(edge_ratio > 0) || !std::isfinite(edge_ratio))
+    throw InputError("F's mean edge is " + std::to_string(F.mean_edge_length()) + ": the mesh has no extent");
   if (start && (start->rows() != F.n_vertices() || !start->allFinite()))
     throw std::logic_error("Scheduler::run: the start shape must be finite and have F's vertex count");
   if (heights && static_cast<int>(heights->size()) != F.n_vertices())
@@ -347,17 +350,23 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   TransferResult result;
   if (rest_.rows() != rest.rows() || rest_ != rest || faces_.rows() != F.n_faces()) {
     const auto t0 = Clock::now();
+    rest_.resize(0, 3);  // until this F's precompute has succeeded, nothing here is F's
     faces_ = F.faces();
     // F's own intersections (a closed mouth or eyelid may touch itself) are not R's to undo.
     // One broad phase for every guard round of every iteration: the deformations keep F's
     // topology, so the tree built on F is refitted to each shape rather than rebuilt. Found on
-    // the other core while the deformation factors (its ordering runs on one).
+    // the other core, with one thread (libgomp keeps a team size per thread), while the
+    // deformation analyses F (its ordering runs on one); with --threads 1, after it.
+    auto guard_part_of_f = [&] {
+      tree_ = std::make_unique<TriangleTree>(faces_, rest);
+      allowed_ = tree_->pairs(rest);
+    };
     std::future<void> guard_part;
     tree_.reset(), allowed_.clear();
-    if (options_.guard)
+    if (options_.guard && omp_get_max_threads() > 1)
       guard_part = std::async(std::launch::async, [&] {
-        tree_ = std::make_unique<TriangleTree>(faces_, rest);
-        allowed_ = tree_->pairs(rest);
+        omp_set_num_threads(1);
+        guard_part_of_f();
       });
     try {
       p_.deformation->precompute(F);
@@ -366,6 +375,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
       throw;
     }
     if (guard_part.valid()) guard_part.get();
+    else if (options_.guard) guard_part_of_f();
     rest_ = rest;
     result.ms_precompute = ms_since(t0);
   }
@@ -479,10 +489,10 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         // (the shared ground truths flip 10-36 of F's), and the guard's halvings toward F cost
         // a region its whole fit.
         // On a mesh denser than the unit edge, a crossing is more triangles deep: untangle moves
-        // the rings within about a unit edge of each crossing pair along with it, and takes as
-        // many more rounds as the mesh is denser (c04 at 4 and 16 times the vertices: 106 and
-        // 357 rounds, where 9.4k takes 84).
-        const double denser = std::max(1.0, 1.0 / edge_ratio);
+        // the rings within about a unit edge of each crossing pair along with it, and may take
+        // as many more rounds as the mesh is denser (c04 at 9.4k, 37k and 148k: 32, 37 and 58).
+        constexpr double kMaxDenser = 16;  // a mesh 256 times as dense as the unit edge's
+        const double denser = std::min(kMaxDenser, std::max(1.0, 1.0 / edge_ratio));
         const int rings = static_cast<int>(std::lround(denser)) - 1, rounds = static_cast<int>(std::lround(100 * denser));
         int left = 0;
         next = untangle_with(F, faces, *tree_, next, rounds, &rep.untangled, &left, allowed, false, rings);

@@ -289,7 +289,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
     s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F, s.neutral.base), fo);
     s.R0_normals.resize(F.n_vertices(), 3);
     for (int v = 0; v < F.n_vertices(); ++v) s.R0_normals.row(v) = s.rest.normal(v).transpose();
-    s.flow_low_pass = LowPass(F, opt_.flow_spacing);
+    s.flow_low_pass = LowPass(F, fo.spacing / F.mean_edge_length());  // LowPass counts F's own edges
     s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   }
   const Points& P = s.P0 = F.positions();

@@ -9,7 +9,6 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -20,26 +19,23 @@ namespace mimic {
 // CHOLMOD's supernodal factorisation opens an OpenMP parallel region for every supernode (about
 // 5000 on a face mesh of 10k vertices), with or without threads to run it on; each costs a
 // futex call, and waking a team on 2 busy cores costs more. That was a third of a
-// factorisation's time. While one of these lives, parallel regions run inline. The setting is
-// the process's (libgomp keeps one), so the guards count: two threads factoring at once
-// restore it only when the last one ends.
+// factorisation's time. While one of these lives, parallel regions on this thread run inline.
+// libgomp keeps the setting per thread, so the guards count per thread: nested ones restore it
+// when the outermost ends.
 class SerialOpenMP {
  public:
   SerialOpenMP() {
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (count()++ == 0) saved() = omp_get_max_active_levels(), omp_set_max_active_levels(0);
+    if (depth()++ == 0) saved() = omp_get_max_active_levels(), omp_set_max_active_levels(0);
   }
   ~SerialOpenMP() {
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (--count() == 0) omp_set_max_active_levels(saved());
+    if (--depth() == 0) omp_set_max_active_levels(saved());
   }
   SerialOpenMP(const SerialOpenMP&) = delete;
   SerialOpenMP& operator=(const SerialOpenMP&) = delete;
 
  private:
-  static std::mutex& mutex() { static std::mutex m; return m; }
-  static int& count() { static int n = 0; return n; }
-  static int& saved() { static int levels = 1; return levels; }
+  static int& depth() { thread_local int n = 0; return n; }
+  static int& saved() { thread_local int levels = 1; return levels; }
 };
 
 class ShiftedCholesky {

@@ -123,7 +123,9 @@ class TriangleTree {
 // untangle's rounds after the first): a round costs what moved, not the mesh, where refitting
 // TriangleTree costs the mesh's size every round. A hierarchy over every triangle on the shape
 // it starts from stays as built; a triangle that moves leaves it for a second hierarchy, over
-// the moved triangles alone, rebuilt after each move. Results are those of pairs_involving.
+// the moved triangles alone, refitted as they move on, with those new to it in a small third one
+// (rebuilt each move, merged into the second when it grows past a quarter of it). Results are
+// those of pairs_involving.
 class MovingTriangles {
  public:
   MovingTriangles(const Triangles& faces, const Points& positions);
