@@ -4,11 +4,14 @@
 // analysed once (and two systems of one pattern share that analysis: analyse_like); each
 // factorisation writes A's diagonal plus the new one into the values and refactors those only
 // (CHOLMOD, supernodal, called directly: Eigen's wrapper cannot share a symbolic factor).
+#include <dlfcn.h>
 #include <omp.h>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -36,6 +39,37 @@ class SerialOpenMP {
  private:
   static int& depth() { thread_local int n = 0; return n; }
   static int& saved() { thread_local int levels = 1; return levels; }
+};
+
+// mimic runs OpenBLAS on one thread (cli/main.cpp: a face mesh's BLAS calls are small, and idle
+// BLAS threads spun between them). A large factorisation's are not: while one of these lives,
+// OpenBLAS runs on kThreads, a fixed number whatever --threads says, since a factor's last bits
+// depend on how many threads its BLAS split the work into (148k vertices: the warm start's two
+// factorisations 1.7 s on two threads, 2.2-3.0 s on one). Nothing changes where the user set
+// OPENBLAS_NUM_THREADS, or under another BLAS.
+class BlasThreads {
+ public:
+  static constexpr int kThreads = 2;
+  BlasThreads() {
+    if (std::getenv("OPENBLAS_NUM_THREADS")) return;
+    set_ = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    auto get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    if (!set_ || !get) {
+      set_ = nullptr;
+      return;
+    }
+    saved_ = get();
+    set_(kThreads);
+  }
+  ~BlasThreads() {
+    if (set_) set_(saved_);
+  }
+  BlasThreads(const BlasThreads&) = delete;
+  BlasThreads& operator=(const BlasThreads&) = delete;
+
+ private:
+  void (*set_)(int) = nullptr;
+  int saved_ = 1;
 };
 
 class ShiftedCholesky {
@@ -105,6 +139,8 @@ class ShiftedCholesky {
     factored_ = false;
     for (int i = 0; i < static_cast<int>(diag_idx_.size()); ++i) A_.valuePtr()[diag_idx_[i]] = base_diag_[i] + shift[i];
     const SerialOpenMP serial;
+    std::optional<BlasThreads> blas;
+    if (A_.rows() >= kBlasThreadsFrom) blas.emplace();
     cholmod_sparse view = Eigen::viewAsCholmod(std::as_const(A_).selfadjointView<Eigen::Lower>());
     double beta[2] = {0.0, 0.0};
     cholmod_factorize_p(&view, beta, nullptr, 0, factor_, &common_);
@@ -146,6 +182,9 @@ class ShiftedCholesky {
   }
 
   static constexpr Eigen::Index kMetisFrom = 300000;  // rows
+  // Rows from which a factorisation runs its BLAS on BlasThreads::kThreads (37k vertices: 273-283
+  // against 305-449 ms, about even; 148k: 1.7 against 2.2-3.0 s).
+  static constexpr Eigen::Index kBlasThreadsFrom = 100000;
   SpMat A_;
   Eigen::VectorXd base_diag_;
   std::vector<int> diag_idx_;  // where each diagonal entry sits in A_'s values
