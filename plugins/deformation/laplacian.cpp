@@ -8,9 +8,9 @@
 // With unmatched=hold every vertex carries the pair weight w, a vertex without a pair toward
 // where it is now: the system's diagonal then changes only with the set of base points, so one
 // factorisation serves every iteration (and every frame of a video), and a solve is three
-// back-substitutions. The base points' warm start (no pairs) keeps its own factorisation, with
-// only `stay` on the unpaired vertices: it carries the largest motion, which a held mesh would
-// resist. With `rest` the warm start's `stay` pulls toward F instead, and the iterations hold
+// back-substitutions. The base points' warm start (no pairs) has its own system, with only
+// `stay` on the unpaired vertices: it carries the largest motion, which a held mesh would
+// resist (factored in the iterations' memory on the first run, in its own from the second). With `rest` the warm start's `stay` pulls toward F instead, and the iterations hold
 // an unpaired vertex where the warm start put it: a video's frame then does not inherit the
 // last frame's shape, so nothing drifts over the frames. With `free` (the seed's) only paired vertices carry w, and each new pair set
 // refactors the values.
@@ -118,6 +118,7 @@ class Laplacian final : public Deformation {
     system_.analyse(LtL);
     if (hold_) warm_.analyse_like(system_, LtL);
     warm_result_.resize(0, 3);
+    warm_starts_ = 0;
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
@@ -133,13 +134,22 @@ class Laplacian final : public Deformation {
       // (hold) or toward F (rest, so that a video's frame does not remember the last one).
       const SoftTerms soft = soft_terms(to_rest_ ? rest_ : P, {}, w, base, wb, stay);
       // The iterations' system: every vertex has one pair or is held, so its diagonal is known
-      // now (made the same way, to the bit, so that the first iteration finds it factored). One
-      // after the other: side by side on the two cores they took longer (55-72 ms at 9.4k
-      // vertices and 1.1-1.6 s at 148k, against 48-55 ms and 1.35 s), each first touching a
-      // factor's worth of new memory, which is dear on this machine.
-      warm_.factorize(soft.diag, "laplacian");
+      // now (made the same way, to the bit, so that the first iteration finds it factored).
+      // A still needs the warm start's system once: it is factored in the iterations' factor,
+      // solved, and the iterations' system factored over it. The first touch of a factor's new
+      // memory is dear on this machine (232 MB at 148k vertices: 2.0 s for a first
+      // factorisation, 1.1 s for one in place). A second run (a video's next frame) gives the
+      // warm start a factor of its own, kept from then on. Factored side by side on the two
+      // cores instead, the two took longer (55-72 against 48-55 ms at 9.4k vertices).
+      Points out;
+      if (++warm_starts_ == 1) {
+        system_.factorize(soft.diag, "laplacian");
+        out = system_.solve(Ltdelta_ + soft.rhs);
+      } else {
+        warm_.factorize(soft.diag, "laplacian");
+        out = warm_.solve(Ltdelta_ + soft.rhs);
+      }
       system_.factorize(soft_terms(P, held(P, {}), w, base, wb, stay).diag, "laplacian");
-      Points out = warm_.solve(Ltdelta_ + soft.rhs);
       if (to_rest_) warm_result_ = out;
       return out;
     }
@@ -159,7 +169,8 @@ class Laplacian final : public Deformation {
   Points warm_result_;  // with rest, this run's warm start; empty when there was none
   Eigen::MatrixXd Ltdelta_;
   ShiftedCholesky system_;  // LᵀL + the soft terms' diagonal
-  ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold or rest
+  ShiftedCholesky warm_;    // the same for the warm start, with unmatched=hold or rest, from the second run on
+  int warm_starts_ = 0;     // since precompute
 
   // `pairs` (at most one per vertex, as the scheduler gives them) plus, for every vertex
   // without one, a constraint of the same weight toward its row of `P`.
