@@ -7,6 +7,9 @@
 #include <sstream>
 #include <vector>
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+
 #include "helpers.hpp"
 #include "mimic/io.hpp"
 
@@ -320,6 +323,23 @@ TEST_CASE("cli: the same answer at any thread count and on every run, byte for b
                            "B_landmarks_neutral.txt",
                        "R.obj", files, {"R.report.json"});
   }
+}
+
+TEST_CASE("cli: the same answer at any thread count at 148k vertices, where a factorisation runs its BLAS on two "
+          "threads (shared c01, Loop-subdivided twice)") {
+  const std::string faces = mimic::test::shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + "/c01_jaw_open_A-id0_B-id1/", dir = mimic::test::temp_dir();
+  mimic::TriMesh m = mimic::read_mesh(c + "A_neutral.obj").openmesh();
+  OpenMesh::Subdivider::Uniform::LoopT<mimic::TriMesh, double> loop;
+  loop.attach(m);
+  loop(2);
+  loop.detach();
+  REQUIRE(m.n_vertices() > 100000);  // past ShiftedCholesky's kBlasThreadsFrom rows
+  REQUIRE(OpenMesh::IO::write_mesh(m, dir + "/A_neutral.obj", OpenMesh::IO::Options(), 10));
+  check_same_outputs("transfer -r " + dir + "/A_neutral.obj -t " + c + "B_expr_depth.png --camera " + c +
+                         "camera.json --base-ref " + c + "A_landmarks.txt --base-target " + c + "B_landmarks.txt",
+                     "R.obj", {"R.obj"}, {"R.report.json"});
 }
 
 TEST_CASE("cli: a sequence gives the same A.glb and frames at any thread count and on every run (shared video, 12 "
