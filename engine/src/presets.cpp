@@ -22,11 +22,14 @@ const std::vector<Preset>& presets() {
     // whole regions for the rest of the fit. Unmatched vertices are held (one factorisation for
     // the run, not one per iteration): the same time at 9k vertices, 2.4 times less at 37k,
     // for 0.2 mm of face shape. Half the seed's `stay` lets the base points' warm start reach
-    // further across the face before the depth takes over (README, "A face from a depth image").
+    // further across the face before the depth takes over, and the last pass searches 5 times
+    // as far (the seed's 2): what the base points left far from the depth is pulled there too,
+    // better on all 12 shared runs (README, "A face from a depth image").
     Preset one{"default", "one fit (no --target-neutral): two fits' search, filters and weights with the "
-                          "system factored once and half the seed's stay, three iterations, the guard once at the end",
+                          "system factored once and half the seed's stay, three iterations, the last searching 5 "
+                          "times as far, the guard once at the end",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=hold,stay=0.005"};
-    one.iterations = 3, one.guard_once = true, one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
+    one.iterations = 3, one.relax = 5.0, one.guard_once = true, one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
     t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
                            "little weight and pulling along the normal only",
