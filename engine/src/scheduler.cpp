@@ -147,6 +147,41 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 }
 
 namespace {
+// The vertices of F's own crossing pairs (`allowed`) and `rings` rings around them, as
+// connected patches: patch_of[v] is v's patch or -1, patches[c] its vertices in order.
+struct ContactPatches {
+  std::vector<int> patch_of;
+  std::vector<std::vector<int>> patches;
+  ContactPatches(const TriMesh& mesh, const Triangles& faces, const std::vector<std::pair<int, int>>& allowed,
+                 int rings)
+      : patch_of(mesh.n_vertices(), -1) {
+    const int n = static_cast<int>(mesh.n_vertices());
+    std::vector<char> near(n, 0);
+    std::vector<int> front;
+    for (const auto& pr : allowed)
+      for (int f : {pr.first, pr.second})
+        for (int c = 0; c < 3; ++c)
+          if (!near[faces(f, c)]) near[faces(f, c)] = 1, front.push_back(faces(f, c));
+    for (int r = 0; r < rings; ++r) {
+      std::vector<int> next;
+      for (int v : front)
+        for (auto nb : mesh.vv_range(mesh.vertex_handle(v)))
+          if (!near[nb.idx()]) near[nb.idx()] = 1, next.push_back(nb.idx());
+      front.swap(next);
+    }
+    for (int v = 0; v < n; ++v) {
+      if (!near[v] || patch_of[v] >= 0) continue;
+      const int id = static_cast<int>(patches.size());
+      patches.emplace_back(1, v);
+      patch_of[v] = id;
+      for (size_t i = 0; i < patches[id].size(); ++i)
+        for (auto nb : mesh.vv_range(mesh.vertex_handle(patches[id][i])))
+          if (near[nb.idx()] && patch_of[nb.idx()] < 0) patch_of[nb.idx()] = id, patches[id].push_back(nb.idx());
+      std::sort(patches[id].begin(), patches[id].end());
+    }
+  }
+};
+
 // untangle, with `tree` a broad phase on F's triangles (refitted here), `allowed` F's own
 // crossing pairs, sorted, and `rings` rings around each crossing pair's corners moved with them.
 Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, const Points& to, int max_rounds,
@@ -178,40 +213,15 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
     std::vector<int> corners;  // the vertices of this round's crossing pairs, and `rings` rings around them
     std::vector<int> stamp(n, -1);  // round * (rings + 1) + the ring a vertex joined this round in
     const auto& mesh = F.openmesh();
-    // F's own contacts (where a closed mouth's corners cross themselves in F) and rings + 1 rings
-    // around them, as connected patches. There F's own triangles lie a hair apart, and a pair
-    // that crosses halves its way back for hundreds of rounds on a dense mesh (c04 at 148k
-    // vertices: 357 rounds, every pair left after 150 of them within 0.4 mm of F's own). After
-    // kPatience rounds, a patch with a crossing pair goes back to F's own shape, moved as one
-    // by its mean offset: F's shape there crosses only where F does.
+    // Where F crosses itself (a closed mouth's corners), F's own triangles lie a hair apart, and
+    // a pair that crosses there halves its way back for hundreds of rounds on a dense mesh (c04
+    // at 148k vertices: 357 rounds, every pair left after 150 of them within 0.4 mm of F's own).
+    // After kPatience rounds, a patch around such a contact with a crossing pair goes back to F's
+    // own shape, moved as one by its mean offset: F's shape there crosses only where F does.
     constexpr int kPatience = 30;
-    std::vector<int> patch_of(n, -1);
-    std::vector<std::vector<int>> patches;
-    {
-      std::vector<char> near(n, 0);
-      std::vector<int> front;
-      for (const auto& pr : allowed)
-        for (int f : {pr.first, pr.second})
-          for (int c = 0; c < 3; ++c)
-            if (!near[faces(f, c)]) near[faces(f, c)] = 1, front.push_back(faces(f, c));
-      for (int r = 0; r <= rings; ++r) {
-        std::vector<int> next;
-        for (int v : front)
-          for (auto nb : mesh.vv_range(mesh.vertex_handle(v)))
-            if (!near[nb.idx()]) near[nb.idx()] = 1, next.push_back(nb.idx());
-        front.swap(next);
-      }
-      for (int v = 0; v < n; ++v) {
-        if (!near[v] || patch_of[v] >= 0) continue;
-        patches.emplace_back(1, v);
-        patch_of[v] = static_cast<int>(patches.size()) - 1;
-        for (size_t i = 0; i < patches.back().size(); ++i)
-          for (auto nb : mesh.vv_range(mesh.vertex_handle(patches.back()[i])))
-            if (near[nb.idx()] && patch_of[nb.idx()] < 0)
-              patch_of[nb.idx()] = patch_of[v], patches.back().push_back(nb.idx());
-        std::sort(patches.back().begin(), patches.back().end());
-      }
-    }
+    const ContactPatches contact(mesh, faces, allowed, rings + 1);
+    const std::vector<int>& patch_of = contact.patch_of;
+    const std::vector<std::vector<int>>& patches = contact.patches;
     std::vector<char> snap(patches.size(), 0);
     std::vector<int> snapped;  // this round's patches going back to F's shape
     for (int round = 0; round < max_rounds && !crossing.empty(); ++round) {
