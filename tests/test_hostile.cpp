@@ -235,6 +235,19 @@ TEST_CASE("hostile: a PLY header line that is not PLY (an element without a coun
   write_file(ply, binary);
   expect_error(c.args("-r " + ply), ply + ": 'face' 0 says its list has 2000000000 entries and 12 bytes are left", c.out);
   expect_error(c.args("-t " + ply), ply + ": 'face' 0 says its list has 2000000000 entries", c.out);
+  // A float count (legal PLY) past long long's range, or not a whole number: its message once
+  // cast it to an integer, which is undefined (the fuzzer's tests/regress/mesh/ply_list_count_float_huge).
+  binary = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 1\nproperty list float int vertex_indices\nend_header\n";
+  const std::string header = binary;
+  for (const float count : {1e30f, 2.5f}) {
+    const int32_t corners[3] = {0, 1, 2};
+    binary = header;
+    binary.append(reinterpret_cast<const char*>(xyz), sizeof xyz).append(reinterpret_cast<const char*>(&count), sizeof count);
+    binary.append(reinterpret_cast<const char*>(corners), sizeof corners);
+    write_file(ply, binary);
+    expect_error(c.args("-r " + ply), ply + ": 'face' 0 says its list has " + (count > 3 ? "1e+30" : "2.5") + " entries", c.out);
+  }
   write_file(ply, "ply\nformat binary_little_endian 1e\nelement vertex 1\nproperty float x\nend_header\n0\n");
   expect_error(c.args("-r " + ply), ply + ": PLY header line 'format binary_little_endian 1e' is not 'format", c.out);
 }

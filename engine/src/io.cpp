@@ -467,12 +467,15 @@ void check_ply_binary(const std::string& path, std::istream& in, const PlyHeader
           read(e, i, p.type);
           continue;
         }
-        const double count = read(e, i, p.count_type);
+        const double count = read(e, i, p.count_type);  // a float count type is legal PLY
         const int each = ply_size(path, p.type);
-        if (!(count >= 0) || count * each > static_cast<double>(left))
-          input_error(path, "'" + e.name + "' " + std::to_string(i) + " says its list has " +
-                                std::to_string(static_cast<long long>(count)) + " entries and " + std::to_string(left) +
-                                " bytes are left");
+        if (!(count >= 0) || count != std::floor(count) || count * each > static_cast<double>(left)) {
+          std::ostringstream says;  // a whole count as one; one past long long's range must not be cast
+          if (count >= 0 && count < 9e18 && count == std::floor(count)) says << static_cast<long long>(count);
+          else says << count;
+          input_error(path, "'" + e.name + "' " + std::to_string(i) + " says its list has " + says.str() +
+                                " entries and " + std::to_string(left) + " bytes are left");
+        }
         const auto bytes = static_cast<long long>(count) * each;
         in.seekg(bytes, std::ios::cur);
         left -= bytes;
