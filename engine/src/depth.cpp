@@ -8,7 +8,6 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <stdexcept>
 #include <utility>
 #include <vector>
 #include <nlohmann/json.hpp>
@@ -193,6 +192,11 @@ DepthImage read_depth_png(const std::string& path) {
 
 namespace {
 
+// A depth depth_to_target keeps: measured (not 0 or NaN) and inside opt's range.
+bool in_range(double z, const DepthOptions& opt) {
+  return z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth;
+}
+
 // opt.smooth > 0: T's points and normals (depth_to_target's, from `image`), denoised. A depth camera's noise is fresh in every pixel
 // (about 1.3 mm at 0.7 m for a Kinect-like one, against a pixel spacing of about as much), so
 // the grid's normals, from the neighbouring pixels alone, point almost anywhere, and every pair
@@ -204,24 +208,18 @@ namespace {
 // where a window's mean is not; on a curved patch it is off by the curvature times the window's
 // spread, which is the same in every view of the face, so it cancels in a motion between two.
 // Points, order and borders stay depth_to_target's, so a stride or a roi keeps its meaning.
-void fit_planes(Target& T, const DepthImage& image, const Camera& cam, const DepthOptions& opt) {
+// [u0, u1) x [v0, v1): the roi; pix: each point's pixel.
+void fit_planes(Target& T, const DepthImage& image, const Camera& cam, const DepthOptions& opt, int u0, int v0,
+                int u1, int v1, const std::vector<std::pair<int, int>>& pix) {
   const int r = opt.smooth;
-  const int W = image.width, H = image.height;
-  int u0 = 0, v0 = 0, u1 = W, v1 = H;
-  if (opt.roi[0] || opt.roi[1] || opt.roi[2] || opt.roi[3]) u0 = opt.roi[0], v0 = opt.roi[1], u1 = opt.roi[2], v1 = opt.roi[3];
-  const int st = opt.stride;
-  // The depths in metres, 0 where depth_to_target sees none.
-  std::vector<float> zb(static_cast<size_t>(W) * H, 0.0f);
-  std::vector<std::pair<int, int>> pix;  // depth_to_target's points, in raster order of its lattice
-  pix.reserve(T.size());
+  const int W = image.width;
+  // The depths in metres, 0 where depth_to_target sees none (every pixel of the roi, not only
+  // the stride's).
+  std::vector<float> zb(static_cast<size_t>(W) * image.height, 0.0f);
   for (int v = v0; v < v1; ++v)
-    for (int u = u0; u < u1; ++u) {
-      const double z = image.at(u, v) * cam.depth_scale;
-      if (!(z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)) continue;
-      zb[static_cast<size_t>(v) * W + u] = static_cast<float>(z);
-      if ((u - u0) % st == 0 && (v - v0) % st == 0) pix.emplace_back(u, v);
-    }
-  if (static_cast<int>(pix.size()) != T.size()) throw std::logic_error("fit_planes: not depth_to_target's lattice");
+    for (int u = u0; u < u1; ++u)
+      if (const double z = image.at(u, v) * cam.depth_scale; in_range(z, opt))
+        zb[static_cast<size_t>(v) * W + u] = static_cast<float>(z);
   const int n = T.size();
   // Most windows lie whole on the skin: every pixel valid and the depths within `tol` of each
   // other. Their sums come from box sums over the pixels' bounding box (rows, then columns:
@@ -355,9 +353,7 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
   int n = 0;
   for (int k = 0; k < nv; ++k)
     for (int i = 0; i < nu; ++i) {
-      const double z = depth_at(i, k);
-      if (z > 0 && std::isfinite(z) && z >= opt.min_depth && z <= opt.max_depth)
-        id[static_cast<size_t>(k) * nu + i] = n++;
+      if (in_range(depth_at(i, k), opt)) id[static_cast<size_t>(k) * nu + i] = n++;
     }
   if (n == 0) input_error(source, "no valid depth: every pixel is 0 or outside the depth range or roi");
 
@@ -414,7 +410,13 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
       T.normals.row(j) = nrm.transpose();
     }
 
-  if (opt.smooth > 0) fit_planes(T, depth, cam, opt);
+  if (opt.smooth > 0) {
+    std::vector<std::pair<int, int>> pix(n);
+    for (int k = 0; k < nv; ++k)
+      for (int i = 0; i < nu; ++i)
+        if (const int j = id[static_cast<size_t>(k) * nu + i]; j >= 0) pix[j] = {u0 + i * s, v0 + k * s};
+    fit_planes(T, depth, cam, opt, u0, v0, u1, v1, pix);
+  }
   return T;
 }
 

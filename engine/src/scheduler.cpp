@@ -303,9 +303,15 @@ Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int
   return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, allowed, float32, 0);
 }
 
+namespace {
+void check_edge_unit(const std::string& unit) {
+  if (unit != "face" && unit != "mesh") throw InputError("unknown edge unit '" + unit + "' (valid: face, mesh)");
+}
+}  // namespace
+
 double unit_edge(const SchedulerOptions& o, const Mesh& F, const BasePoints& base) {
+  check_edge_unit(o.edge_unit);
   if (o.edge_unit == "mesh") return F.mean_edge_length();
-  if (o.edge_unit != "face") throw InputError("unknown edge unit '" + o.edge_unit + "' (valid: face, mesh)");
   // The ICT face model's mesh of 9.4k vertices: its 32 base points spread 13.0 of its mean edges.
   constexpr double kEdgesPerSpread = 13.0;
   const double e = base.ref_spread() / kEdgesPerSpread;
@@ -332,8 +338,7 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
   if (options_.iterations < 1) throw InputError("--iterations must be at least 1");
   if (!(options_.relax > 0)) throw InputError("--relax must be positive");
   step_fraction(options_.step, 1, 1);  // validates the rule up front
-  if (options_.edge_unit != "face" && options_.edge_unit != "mesh")
-    throw InputError("unknown edge unit '" + options_.edge_unit + "' (valid: face, mesh)");
+  check_edge_unit(options_.edge_unit);
 }
 
 TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
@@ -371,6 +376,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
       tree_ = std::make_unique<TriangleTree>(faces_, rest);
       allowed_ = tree_->pairs(rest);
     };
+    // (std::async's future waits in its destructor, so a throwing precompute waits for it too.)
     std::future<void> guard_part;
     tree_.reset(), allowed_.clear();
     if (options_.guard && omp_get_max_threads() > 1)
@@ -378,12 +384,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         omp_set_num_threads(1);
         guard_part_of_f();
       });
-    try {
-      p_.deformation->precompute(F);
-    } catch (...) {
-      if (guard_part.valid()) guard_part.wait();
-      throw;
-    }
+    p_.deformation->precompute(F);
     if (guard_part.valid()) guard_part.get();
     else if (options_.guard) guard_part_of_f();
     rest_ = rest;

@@ -294,8 +294,8 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   }
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();
-  s.allowed = self_intersecting_pairs(s.faces, P);
   s.tree = std::make_unique<TriangleTree>(s.faces, P);
+  s.allowed = s.tree->pairs(P);
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.pose = s.neutral.alignment.transform;
