@@ -90,13 +90,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--smooth-cutoff", st->seq.cutoff,
                   "cut-off of the zero-phase low-pass on the result over time, Hz (it looks 0.8 fps / cut-off frames ahead)")
       ->check(kPositive)->capture_default_str();
-  cmd->add_option("--flow-spacing", st->seq.flow_spacing,
-                  "follow the skin's motion along itself from the depth: nodes this many edges apart (the fit's --edge-unit; 0: off); the slide is low-passed over as far")
-      ->check(kNonNegative)->capture_default_str();
-  cmd->add_option("--flow-prior", st->seq.flow_prior, "each flow node's pull toward the fit's motion")
-      ->check(kPositive)->capture_default_str();
-  cmd->add_option("--flow-rounds", st->seq.flow_rounds, "point-to-plane rounds of the flow a frame")
-      ->check(kPositive)->capture_default_str();
+  add_flow_options(*cmd, job);
   cmd->add_option("--flow-cutoff", st->seq.flow_cutoff,
                   "cut-off of the zero-phase low-pass on the flow's slide over time, Hz (its own: lower it for depth noisier than the denoised frames)")
       ->check(kPositive)->capture_default_str();
@@ -110,7 +104,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
     SequenceOptions& seq = st->seq;
-    seq.job.pipeline = resolve_pipeline(st->pipeline, seq.job.schedule, given_on(*cmd));
+    seq.job.pipeline = resolve_pipeline(st->pipeline, seq.job.schedule, given_on(*cmd), &seq.job.depth);
     // A preset's pull auto (the seed's) means plane on a depth image, and every frame is one.
     if (seq.job.schedule.pull == "auto") seq.job.schedule.pull = "plane";
     make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read

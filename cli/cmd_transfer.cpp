@@ -135,6 +135,20 @@ void add_depth_options(CLI::App& cmd, DepthOptions& d) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
 
+std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job) {
+  return {cmd.add_option("--flow-spacing", job.flow_spacing,
+                         "follow the skin's motion along itself from B's neutral view to the expression's depth: nodes "
+                         "this many edges apart (the fit's --edge-unit; 0: off); the slide is low-passed over as far")
+              ->check(kNonNegative)
+              ->capture_default_str(),
+          cmd.add_option("--flow-prior", job.flow_prior, "each flow node's pull toward the fits' motion, a fraction of its points' weight")
+              ->check(kPositive)
+              ->capture_default_str(),
+          cmd.add_option("--flow-rounds", job.flow_rounds, "point-to-plane rounds of the flow per expression")
+              ->check(kPositive)
+              ->capture_default_str()};
+}
+
 Command add_transfer(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("transfer", "fit the reference mesh F to the target T and write R");
   struct State {
@@ -169,7 +183,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--target-neutral", st->job.target_neutral,
                   "B without the expression (any head pose): fit both, then transfer the change onto F");
   // The options of the two-fit mode, each with what it does there, for the error without it.
-  const std::vector<std::pair<const CLI::Option*, const char*>> neutral_only{
+  std::vector<std::pair<const CLI::Option*, const char*>> neutral_only{
       {cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target"),
        "it gives the neutral image's base points"},
       {cmd->add_option("--camera-neutral", st->job.camera_neutral, "its camera.json, if not --camera's"),
@@ -191,6 +205,8 @@ Command add_transfer(CLI::App& app, Globals& g) {
            ->check(kNonNegative)
            ->capture_default_str(),
        "it repairs the transfer of the change onto F"}};
+  const char* const slide = "it follows the skin's motion from the neutral view to the expression";
+  for (CLI::Option* o : add_flow_options(*cmd, st->job)) neutral_only.emplace_back(o, slide);
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection), and the last one as a PNG too");
   add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);
@@ -206,7 +222,8 @@ Command add_transfer(CLI::App& app, Globals& g) {
     // The depth options (and --camera) also read the neutral view, which may be the depth image.
     check_depth_options(*cmd, extension(job.target) == ".png" || !job.has_neutral() ? job.target : job.target_neutral);
     const char* fallback = job.has_neutral() ? kTwoFitsDefaultPreset : kDefaultPreset;
-    job.pipeline = resolve_pipeline(st->pipeline.empty() ? fallback : st->pipeline, job.schedule, given_on(*cmd));
+    job.pipeline =
+        resolve_pipeline(st->pipeline.empty() ? fallback : st->pipeline, job.schedule, given_on(*cmd), &job.depth);
     // Each part given on its own replaces the pipeline's.
     if (!st->corr.empty()) job.pipeline.correspondence = StrategySpec::parse(st->corr);
     if (!st->deform.empty()) job.pipeline.deformation = StrategySpec::parse(st->deform);

@@ -110,6 +110,8 @@ inline void add_global_options(CLI::App& app, Globals& g) {
 // defaults to) auto, which the command resolves from its target.
 void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto = false);
 void add_depth_options(CLI::App& cmd, DepthOptions& d);
+// --flow-spacing, --flow-prior, --flow-rounds (JobOptions::flow_*), in that order.
+std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job);
 // InputError naming --camera or a depth option of `cmd` given while `target` is not a depth image (.png).
 void check_depth_options(const CLI::App& cmd, const std::string& target);
 // InputError if `cmd` was given --align-points while `align` is none.

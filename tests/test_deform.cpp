@@ -118,6 +118,26 @@ TEST_CASE("deform: arap reproduces a rigid motion of its constraints, where lapl
   CHECK(edge_strain(F, P, l) > 10 * edge_strain(F, P, a));
 }
 
+TEST_CASE("deform: arap with scale=global follows a smaller copy of its constraints, which scale=fixed resists") {
+  // A curved grid pinned at every fifth vertex to a copy 0.8 times its size, turned and moved:
+  // the one global scale makes that copy cost nothing; F's own size has to stretch toward it.
+  const Mesh F = fine_grid();
+  const Points P = F.positions();
+  Points goal = rigidly_moved(P);
+  const Vec3 c = goal.colwise().mean().transpose();
+  for (int v = 0; v < goal.rows(); ++v) goal.row(v) = (c + 0.8 * (goal.row(v).transpose() - c)).transpose();
+  const auto cs = pin(goal, 5);
+  const Points g = make("arap:scale=global,iterations=30", F)->solve(F, cs, {}, IterationContext{});
+  const Points f = make("arap:iterations=30", F)->solve(F, cs, {}, IterationContext{});
+  const double eg = max_error(g, goal), ef = max_error(f, goal);
+  MESSAGE("0.8 times smaller copy, max error: scale=global " << eg << ", fixed " << ef);
+  CHECK(eg < 0.01);  // the grid is 10 units wide
+  CHECK(ef > 10 * eg);
+  // Without pairs (the base points' warm start) the scale stays F's: a few points would set it.
+  const Points w = make("arap:scale=global,iterations=30", F)->solve(F, {}, cs, IterationContext{});
+  CHECK(w == make("arap:iterations=30", F)->solve(F, {}, cs, IterationContext{}));
+}
+
 TEST_CASE("deform: pulling one corner of a grid stretches its edges less with arap than with laplacian") {
   const Mesh F = test::grid(12, 12);
   const Points P = F.positions();

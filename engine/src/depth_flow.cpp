@@ -126,4 +126,17 @@ Points DepthFlow::correction(const Points& R1, const Points& normals, const Targ
   return out;
 }
 
+SkinSlide::SkinSlide(const Mesh& F, const Points& R0, const Target& neutral, double reach,
+                     const DepthFlowOptions& options)
+    : flow_(R0, neutral, reach, options),
+      normals_(F.n_vertices(), 3),
+      low_pass_(F, options.spacing / F.mean_edge_length()) {  // LowPass counts F's own edges
+  const Mesh rest = F.at_rest(R0);
+  for (int v = 0; v < F.n_vertices(); ++v) normals_.row(v) = rest.normal(v).transpose();
+}
+
+Points SkinSlide::offsets(const Points& R1, const Target& T) const {
+  return low_pass_.apply(flow_.correction(R1, normals_, T));
+}
+
 }  // namespace mimic

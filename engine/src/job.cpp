@@ -1,5 +1,7 @@
 #include "mimic/job.hpp"
 
+#include "mimic/depth_flow.hpp"
+
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -207,6 +209,20 @@ JobOptions JobOptions::neutral_view() const {
   return o;
 }
 
+Target neutral_surface(const Inputs& neutral) {
+  return neutral.T.renormalised(40, neutral.alignment.transform.translation);
+}
+
+SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
+                     const Target& surface, const Points& R0) {
+  if (!(opt.flow_spacing > 0)) return {};
+  DepthFlowOptions fo;
+  fo.spacing = opt.flow_spacing * unit_edge(schedule, neutral.F, neutral.base);
+  fo.prior = opt.flow_prior;
+  fo.rounds = opt.flow_rounds;
+  return SkinSlide(neutral.F, R0, surface, resolve_radius(schedule, neutral.F, neutral.base), fo);
+}
+
 JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs& in, const Inputs* neutral,
                   Observer* observer, const std::function<void(const char*)>& before_fit) {
   const auto t0 = Clock::now();
@@ -244,6 +260,11 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     transfer->precompute(in.F);
     r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
+    // The fits see the motion across the skin; along it the depth still shows where B's
+    // neutral surface went (README, "Two fits").
+    const SkinSlide slide = skin_slide(opt, schedule, *neutral, neutral_surface(*neutral), r.neutral_fit->positions);
+    if (!slide.empty()) r.positions += slide.offsets(r.fit.positions, in.T);
+    r.slide_nodes = slide.nodes();
     // Parts that touch in F and that the expression presses together move together first
     // (untangle); the guard then holds back whatever still crosses, which on the shared cases is
     // nothing. Crossings only: a real expression flips a few of F's triangles (the shared ground
@@ -372,6 +393,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"base_reference", opt.base_reference}, {"base_target", opt.base_target},
                  {"vertices", in.F.n_vertices()}, {"target_points", in.T.size()},
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
+  if (extension(opt.target) == ".png") j["inputs"]["depth_smooth_pixels"] = opt.depth.smooth;
   j["pipeline"] = opt.pipeline.str();
   j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F, in.base)},
                    {"edge_unit", opt.schedule.edge_unit}, {"unit_edge", unit_edge(opt.schedule, in.F, in.base)},
@@ -388,6 +410,8 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
     j["neutral_fit"] = nt;
     j["transfer"] = opt.transfer.str();
     j["transfer_untangled"] = job.transfer_untangled;
+    j["transfer_slide"] = {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
+                           {"nodes", job.slide_nodes}};
     j["transfer_held_back"] = job.transfer_held_back;
     ms["load"] = in.ms_load + neutral->ms_load;
     ms["align"] = in.ms_align + neutral->ms_align;

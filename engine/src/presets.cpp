@@ -17,19 +17,20 @@ const std::vector<Preset>& presets() {
     seed.iterations = 6, seed.radius_edges = 1.5, seed.relax = 2.0, seed.step = "linear", seed.pull = "auto";
     seed.guard_rings = 2, seed.base_rings = 3, seed.edge_unit = "mesh";
     t.push_back(seed);
-    // One fit: the depth pulls along its normal with little weight, the base points lead, three
-    // iterations, and the guard once at the end rather than after every step, which held back
-    // whole regions for the rest of the fit. Unmatched vertices are held (one factorisation for
-    // the run, not one per iteration): the same time at 9k vertices, 2.4 times less at 37k,
-    // for 0.2 mm of face shape. Half the seed's `stay` lets the base points' warm start reach
-    // further across the face before the depth takes over, and the last pass searches 5 times
-    // as far (the seed's 2): what the base points left far from the depth is pulled there too,
-    // better on all 12 shared runs (README, "A face from a depth image").
-    Preset one{"default", "one fit (no --target-neutral): two fits' search, filters and weights with the "
-                          "system factored once and half the seed's stay, three iterations, the last searching 5 "
-                          "times as far, the guard once at the end",
-               "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=hold,stay=0.005"};
+    // One fit: the depth pulls along its normal, the base points lead, three iterations, and the
+    // guard once at the end rather than after every step, which held back whole regions for the
+    // rest of the fit. The shape change is ARAP's with one global scale (as similar as
+    // possible): it keeps F's metric, which places the skin between the base points, and lets
+    // B's face be smaller or larger than A's. Two local/global steps per solve, base points on
+    // two rings, the depth denoised over 5 x 5 pixels, and the last pass searching 5 times as
+    // far (the seed's 2), so that what the base points left far from the depth is pulled there
+    // too (README, "A face from a depth image").
+    Preset one{"default", "one fit (no --target-neutral): two fits' search and filters, as-similar-as-possible "
+                          "shape change (ARAP with one global scale), three iterations, the last searching 5 times "
+                          "as far, the guard once at the end, the depth denoised",
+               "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,weight=0.3,scale=global,iterations=2"};
     one.iterations = 3, one.relax = 5.0, one.guard_once = true, one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
+    one.base_rings = 2, one.depth_smooth = 2;
     t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
                            "little weight and pulling along the normal only",
@@ -67,11 +68,12 @@ std::vector<std::pair<std::string, std::string>> preset_options(const Preset& p)
   if (p.guard_rings) out.emplace_back("--guard-rings", std::to_string(*p.guard_rings));
   if (p.base_rings) out.emplace_back("--base-rings", std::to_string(*p.base_rings));
   if (p.guard_once) out.emplace_back("--guard-once", "");
+  if (p.depth_smooth) out.emplace_back("--depth-smooth", std::to_string(*p.depth_smooth));
   return out;
 }
 
 PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
-                              const std::function<bool(const std::string& option)>& given) {
+                              const std::function<bool(const std::string& option)>& given, DepthOptions* depth) {
   const Preset* p = find_preset(text);
   if (!p) {
     if (text.find('+') == std::string::npos) {
@@ -95,6 +97,7 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
   set(p->guard_rings, s.guard_rings, "--guard-rings");
   set(p->base_rings, s.base_rings, "--base-rings");
   if (p->guard_once) s.guard_once = true;  // moot under --no-guard, which turns every guard off
+  if (depth) set(p->depth_smooth, depth->smooth, "--depth-smooth");
   return PipelineSpec::parse(p->pipeline);
 }
 

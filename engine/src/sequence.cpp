@@ -210,9 +210,7 @@ struct SequenceTracker::State {
   BasePoints ref_side;            // F's base points, with no target side
   Points P0;                      // F's positions
   std::vector<double> heights;    // per vertex of R0, its height above the neutral view
-  DepthFlow flow;                 // the skin's motion along itself, B's neutral view to a frame
-  Points R0_normals;              // R0's vertex normals: the flow corrects only across them
-  LowPass flow_low_pass;          // over F, at the flow's node spacing
+  SkinSlide slide;                // the skin's motion along itself, B's neutral view to a frame
   Points last_out;                // the last frame track() returned: no crossing F does not have
   double ms_neutral = 0;
 };
@@ -222,7 +220,7 @@ const Mesh& SequenceTracker::reference() const { return s_->neutral.F; }
 const Inputs& SequenceTracker::neutral() const { return s_->neutral; }
 const Points& SequenceTracker::neutral_fit() const { return s_->R0; }
 double SequenceTracker::ms_neutral() const { return s_->ms_neutral; }
-int SequenceTracker::flow_nodes() const { return s_->flow.nodes(); }
+int SequenceTracker::flow_nodes() const { return s_->slide.nodes(); }
 
 SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions options)
     : opt_(std::move(options)), s_(std::make_unique<State>()) {
@@ -235,7 +233,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   if (!(opt_.fps > 0)) throw InputError("--fps must be positive");
   if (opt_.iterations < 1) throw InputError("--frame-iterations must be at least 1");
   if (!(opt_.rest_seconds >= 0)) throw InputError("--rest-seconds must be 0 or more");
-  if (!(opt_.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
+  if (!(opt_.job.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
   JobOptions nj = opt_.job;
   if (nj.has_neutral()) {
     nj = nj.neutral_view();
@@ -261,9 +259,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   raw.depth.smooth = 0;
   s.neutral = load_inputs(raw);
   if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
-    s.raw_surface.points = s.neutral.T.points;
-    s.raw_surface.on_border = s.neutral.T.on_border;
-    s.raw_surface.estimate_normals(40, s.neutral.alignment.transform.translation);
+    s.raw_surface = neutral_surface(s.neutral);
   }
   if (smooth) {
     // The neutral view denoised as every frame is, in the same place.
@@ -277,21 +273,10 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
   s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F, s.neutral.base));
-  s.surface.points = s.neutral.T.points;
-  s.surface.on_border = s.neutral.T.on_border;
-  s.surface.estimate_normals(40, s.neutral.alignment.transform.translation);  // toward the camera
+  s.surface = neutral_surface(s.neutral);
   s.transfer->precompute(F);
-  if (opt_.flow_spacing > 0) {
-    DepthFlowOptions fo;
-    fo.spacing = opt_.flow_spacing * unit_edge(sched, F, s.neutral.base);
-    fo.prior = opt_.flow_prior;
-    fo.rounds = opt_.flow_rounds;
-    s.flow = DepthFlow(s.R0, s.surface, resolve_radius(sched, F, s.neutral.base), fo);
-    s.R0_normals.resize(F.n_vertices(), 3);
-    for (int v = 0; v < F.n_vertices(); ++v) s.R0_normals.row(v) = s.rest.normal(v).transpose();
-    s.flow_low_pass = LowPass(F, fo.spacing / F.mean_edge_length());  // LowPass counts F's own edges
-    s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
-  }
+  s.slide = skin_slide(opt_.job, sched, s.neutral, s.surface, s.R0);
+  if (!s.slide.empty()) s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();
   s.tree = std::make_unique<TriangleTree>(s.faces, P);
@@ -540,7 +525,7 @@ SequenceTracker::Offsets SequenceTracker::fit_frame(int i, FrameReport& r) {
   out.fit = s.transfer->apply(F, s.R0, s.R1);
   if (!out.fit.allFinite()) throw std::runtime_error("transfer '" + opt_.job.transfer.name + "' produced non-finite positions");
   out.fit -= s.P0;
-  if (!s.flow.empty()) out.slide = s.flow_low_pass.apply(s.flow.correction(s.R1, s.R0_normals, T));
+  if (!s.slide.empty()) out.slide = s.slide.offsets(s.R1, T);
   r.ms_transfer = ms_since(t0);
   return out;
 }
@@ -558,7 +543,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   j["per_frame"] = {{"iterations", opt.iterations}, {"icp", opt.icp}, {"pull", job.schedule.pull},
                     {"depth_smooth_pixels", opt.job.depth.smooth},
                     {"low_pass", {{"cutoff_hz", opt.cutoff}, {"look_ahead_frames", tracker.look_ahead()}}},
-                    {"flow", {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
+                    {"flow", {{"spacing_edges", opt.job.flow_spacing}, {"prior", opt.job.flow_prior}, {"rounds", opt.job.flow_rounds},
                               {"cutoff_hz", opt.flow_cutoff},
                               {"nodes", tracker.flow_nodes()}}}};
   j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},

@@ -34,6 +34,15 @@ void Target::build_index() {
   index();
 }
 
+Target Target::renormalised(int k, const Vec3& viewpoint) const {
+  Target t;
+  t.points = points;
+  t.on_border = on_border;
+  t.source = source;
+  t.estimate_normals(k, viewpoint);
+  return t;
+}
+
 void Target::estimate_normals(int k, const Vec3& viewpoint) {
   const PointIndex& tree = index();
   normals.resize(size(), 3);

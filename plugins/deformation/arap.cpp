@@ -10,6 +10,11 @@
 // dimensionless and the same defaults hold in metres or millimetres. They are set for the edge of
 // SchedulerOptions::edge_unit and scaled by IterationContext::edge_ratio.
 //
+// scale=global puts one scale s on the rest shape, p -> s p, solved with the positions: as
+// similar as possible. ARAP holds F's edge lengths, and B's face is seldom A's size: a few
+// per cent over a face of 150 mm is several mm of sliding along the skin where no base point
+// holds it (forehead, chin, cheeks).
+//
 // Local/global iterations: the local step fits R_i to the current p' (a 3x3 polar
 // decomposition per vertex), the global step solves the sparse system
 //   (L + diag(W)) p' = b(R) + W u,   L the cotangent Laplacian, W the constraint + stay weights.
@@ -99,7 +104,8 @@ class Arap final : public Deformation {
       : w_(p.get_double("weight")),
         wb_(p.get_double("base_weight")),
         stay_(p.get_double("stay")),
-        iterations_(p.get_int("iterations")) {
+        iterations_(p.get_int("iterations")),
+        global_scale_(p.get_string("scale") == "global") {
     if (w_ < 0 || wb_ < 0 || stay_ < 0) throw InputError("arap: weights must not be negative");
     if (iterations_ < 1) throw InputError("arap: iterations must be at least 1");
   }
@@ -132,6 +138,7 @@ class Arap final : public Deformation {
     A.setFromTriplets(t.begin(), t.end());
     system_.analyse(std::move(A));
     rot_.resize(n);
+    scale_ = 1.0;
   }
 
   Points solve(const Mesh& R, const std::vector<Constraint>& pairs, const std::vector<Constraint>& base,
@@ -152,9 +159,17 @@ class Arap final : public Deformation {
     // Warm start from R's current shape: the first local step reads R's rotations off it, so a
     // run of solves continues where the last one left R rather than starting from F again.
     Eigen::MatrixXd X = P;
-    Eigen::MatrixXd rhs(n, 3);
+    // With scale=global the iterations (not the base points' warm start, whose few points would
+    // set the face's size alone) also solve for the one scale s of the rest shape: for fixed
+    // rotations x(s) = s A⁻¹b + A⁻¹c is linear in s, and the energy's optimum over s then has a
+    // closed form (see joint_scale), one 6-column back-substitution instead of a 3-column one.
+    const bool fit_scale = global_scale_ && !pairs.empty();
+    Eigen::MatrixXd rhs(n, fit_scale ? 6 : 3);
     for (int it = 0; it < iterations_; ++it) {
-      for (int i = 0; i < n; ++i) {  // local: best rotation per one-ring
+      // Local: the best rotation per one-ring. Global: b_i = Σ_j w_ij g_ij (rotated_edges).
+      // Each row on its own, so the threads cannot change a bit of the result.
+#pragma omp parallel for schedule(static) if (n > 2048)
+      for (int i = 0; i < n; ++i) {
         Matrix3d M = Matrix3d::Zero();
         const Vector3d xi = X.row(i).transpose(), pi = rest_.row(i).transpose();
         for (int k = start_[i]; k < start_[i + 1]; ++k) {
@@ -163,16 +178,21 @@ class Arap final : public Deformation {
         }
         rot_[i] = nearest_rotation(M);
       }
-      for (int i = 0; i < n; ++i) {  // global: b_i = Σ_j w_ij ½(R_i + R_j)(p_i − p_j)
-        Vector3d b = Vector3d::Zero();
-        const Vector3d pi = rest_.row(i).transpose();
-        for (int k = start_[i]; k < start_[i + 1]; ++k) {
-          const int j = nbr_[k];
-          b += (0.5 * wgt_[k]) * ((rot_[i] + rot_[j]) * (pi - rest_.row(j).transpose()));
-        }
-        rhs.row(i) = b.transpose() + soft.row(i);
+#pragma omp parallel for schedule(static) if (n > 2048)
+      for (int i = 0; i < n; ++i) {
+        const Vector3d b = rotated_edges(i);
+        if (fit_scale)
+          rhs.row(i) << b.transpose(), soft.row(i);
+        else
+          rhs.row(i) = scale_ * b.transpose() + soft.row(i);
       }
-      X = system_.solve(rhs);
+      if (fit_scale) {
+        const Eigen::MatrixXd Y = system_.solve(rhs);
+        scale_ = joint_scale(Y.leftCols(3), Y.rightCols(3));
+        X = scale_ * Y.leftCols(3) + Y.rightCols(3);
+      } else {
+        X = system_.solve(rhs);
+      }
     }
     return X;
   }
@@ -180,11 +200,44 @@ class Arap final : public Deformation {
  private:
   double w_, wb_, stay_;
   int iterations_;
+  bool global_scale_;
+  double scale_ = 1.0;  // with scale=global: the rest shape's scale, kept from solve to solve
   Points rest_;
   std::vector<int> start_, nbr_;
   std::vector<double> wgt_;
   ShiftedCholesky system_;  // the cotangent Laplacian + the soft terms' diagonal
   std::vector<Matrix3d> rot_;
+
+  // g_ij = ½(R_i + R_j)(p_i − p_j), j = nbr_[k]: the rest edge, turned as its two ends turn.
+  Vector3d turned_edge(int i, int k) const {
+    const int j = nbr_[k];
+    return 0.5 * (rot_[i] + rot_[j]) * (rest_.row(i) - rest_.row(j)).transpose();
+  }
+  // Σ_j w_ij g_ij: vertex i's row of b(R).
+  Vector3d rotated_edges(int i) const {
+    Vector3d b = Vector3d::Zero();
+    for (int k = start_[i]; k < start_[i + 1]; ++k) b += wgt_[k] * turned_edge(i, k);
+    return b;
+  }
+
+  // The energy ½ Σ_ij w_ij |x_i − x_j − s g_ij|² + soft terms, at x = s·Xb + Xc (Xb = A⁻¹b,
+  // Xc = A⁻¹c), is least where s·Σ w|g|² = Σ w (x_i − x_j)·g_ij (the soft terms do not
+  // depend on s), so s = C / (G − B) with G = Σ w|g|², B and C the sums of w (·_i − ·_j)·g_ij
+  // over Xb and Xc. G − B = Σ w|g|² − 2 bᵀA⁻¹b > 0, as A is L plus a positive diagonal. Clamped
+  // to [0.5, 2]: a face does not halve or double.
+  double joint_scale(const Eigen::MatrixXd& Xb, const Eigen::MatrixXd& Xc) const {
+    double G = 0, B = 0, C = 0;
+    for (int i = 0; i < static_cast<int>(rot_.size()); ++i)
+      for (int k = start_[i]; k < start_[i + 1]; ++k) {
+        const int j = nbr_[k];
+        const Vector3d g = turned_edge(i, k);
+        G += wgt_[k] * g.squaredNorm();
+        B += wgt_[k] * (Xb.row(i) - Xb.row(j)).dot(g.transpose());
+        C += wgt_[k] * (Xc.row(i) - Xc.row(j)).dot(g.transpose());
+      }
+    const double den = G - B;
+    return den > 0 ? std::clamp(C / den, 0.5, 2.0) : scale_;
+  }
 };
 
 }  // namespace
@@ -200,7 +253,11 @@ StrategyInfo<Deformation> arap_info() {
             "weight pulling every vertex toward where it is now (dimensionless); keeps parts no "
             "constraint reaches, such as separate components, in place and the system regular"},
            {"iterations", ParamType::Int, "4",
-            "local/global iterations per solve; each costs one 3-column back-substitution"}},
+            "local/global iterations per solve; each costs one 3-column back-substitution"},
+           {"scale", ParamType::Choice, "fixed",
+            "fixed: F's size is kept; global: the rest shape takes the one scale that fits R best, "
+            "re-estimated with the rotations (as similar as possible: a smaller or larger face costs nothing)",
+            {"fixed", "global"}}},
           [](const Params& p) { return std::make_unique<Arap>(p); }};
 }
 

@@ -54,4 +54,26 @@ class DepthFlow {
   std::vector<double> mass_;  // per node, the sum of its samples' weights
 };
 
+// DepthFlow put to use: R1's slide along the skin as offsets on F's vertices (#V by 3), low-passed
+// over F at the node spacing (the nodes already set its scale, finer than the transfer's
+// low-pass). A still's two fits add it to their transfer once; a video's frames add theirs,
+// low-passed over time too.
+class SkinSlide {
+ public:
+  SkinSlide() = default;
+  // F: the reference; R0: the neutral fit (#V by 3, F's frame); neutral: B's neutral view in F's
+  // frame, with normals that see through its noise (Target::renormalised); reach: as DepthFlow's,
+  // world units.
+  SkinSlide(const Mesh& F, const Points& R0, const Target& neutral, double reach, const DepthFlowOptions& options);
+  bool empty() const { return flow_.empty(); }
+  int nodes() const { return flow_.nodes(); }
+  // R1: a fit of T deforming R0 (#V by 3); T: the expression's view, in F's frame.
+  Points offsets(const Points& R1, const Target& T) const;
+
+ private:
+  DepthFlow flow_;
+  Points normals_;  // R0's vertex normals: the slide is only what lies across them
+  LowPass low_pass_;
+};
+
 }  // namespace mimic

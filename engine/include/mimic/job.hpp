@@ -8,6 +8,7 @@
 
 #include "mimic/align.hpp"
 #include "mimic/depth.hpp"
+#include "mimic/depth_flow.hpp"
 #include "mimic/io.hpp"
 #include "mimic/registry.hpp"
 #include "mimic/scheduler.hpp"
@@ -61,6 +62,16 @@ struct JobOptions {
   // Rounds of untangle on the transferred result before the guard holds back, toward F, what
   // still crosses (0: hold back only, which tears touching lips apart; README "Contacts").
   int untangle_rounds = 100;
+  // With a neutral target, the skin's slide along itself from B's two views (SkinSlide), added
+  // to the transfer: nodes `flow_spacing` edges of schedule.edge_unit apart (0: off), each
+  // pulled toward the fits' motion with `flow_prior` of its points' weight, `flow_rounds`
+  // point-to-plane rounds. Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm
+  // across, the size of the chin or a brow; a weak prior lets the depth decide wherever the
+  // patch is curved at all. A fit sees only the motion across the skin: along it, a brow that
+  // rises or a jaw that drops under its skin come from the base points alone (README, "Two fits").
+  double flow_spacing = 4;
+  double flow_prior = 0.005;
+  int flow_rounds = 6;
 
   bool has_neutral() const { return !target_neutral.empty(); }
   // These options with the neutral target in the target's place.
@@ -98,9 +109,20 @@ struct JobResult {
   Points positions;                            // R: R1, or the transfer of R0 -> R1 onto F
   double ms_transfer = 0.0, ms_total = 0.0;  // the transfer's time includes its guard
   int transfer_untangled = 0;                 // vertices untangle moved with a part they touch
+  int slide_nodes = 0;                        // the skin slide's DepthFlow nodes (0: off)
   int transfer_held_back = 0;                 // vertices the guard then kept from the full transfer
   bool cancelled() const { return fit.cancelled || (neutral_fit && neutral_fit->cancelled); }
 };
+
+// B's neutral view as a surface to align or slide onto: its points and borders, with normals
+// over 40 neighbours facing the camera (at the alignment's translation, in F's frame).
+Target neutral_surface(const Inputs& neutral);
+
+// The skin's slide of `opt` (flow_spacing, flow_prior, flow_rounds; empty with flow_spacing 0)
+// over R0, the neutral fit of `neutral` (its F and base points; `surface` its neutral_surface),
+// with D and the edge unit of `schedule`.
+SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
+                     const Target& surface, const Points& R0);
 
 // Runs the fit(s) and the transfer. `neutral` is needed exactly when opt.has_neutral().
 // `before_fit` (optional) is told "neutral" or "expression" before each fit starts.

@@ -23,6 +23,9 @@ struct Preset {
   std::optional<std::string> step, pull, edge_unit;
   std::optional<int> guard_rings, base_rings;
   bool guard_once = false;  // --guard-once
+  // --depth-smooth (DepthOptions::smooth, pixels) for a depth image; a cloud or a mesh has no
+  // pixels to smooth, and keeps its points as read.
+  std::optional<int> depth_smooth;
 };
 
 // The presets, in the order `mimic list` shows them.
@@ -40,10 +43,12 @@ inline constexpr const char* kTwoFitsDefaultPreset = "two-fits";  // with --targ
 inline constexpr const char* kSequencePreset = "video";  // every fit of `mimic sequence`
 
 // A --pipeline value: a preset's name, or a spec corr+filter+...+deform. A preset's schedule
-// settings go into `schedule`, except those `given` says the user gave on the command line
-// (by the option names preset_options uses): an option the user gives wins over the preset.
-// A word without '+' that names no preset is an InputError listing the presets.
+// settings go into `schedule`, and its depth smoothing into `depth` (when not null), except
+// those `given` says the user gave on the command line (by the option names preset_options
+// uses): an option the user gives wins over the preset. A word without '+' that names no
+// preset is an InputError listing the presets.
 PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& schedule,
-                              const std::function<bool(const std::string& option)>& given);
+                              const std::function<bool(const std::string& option)>& given,
+                              DepthOptions* depth = nullptr);
 
 }  // namespace mimic

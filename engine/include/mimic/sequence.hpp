@@ -75,21 +75,14 @@ struct SequenceOptions {
   // points are averaged with the neutral's (SequenceTracker::rest_frames). 0: the neutral
   // frame's alone. Not used with a separate neutral image.
   double rest_seconds = 1.0;
-  // The skin's motion along itself from the depth (DepthFlow): nodes this many of F's mean
-  // edges apart (0: off), their prior toward the fit's motion, point-to-plane rounds a frame.
-  // Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm across, the size of the
-  // chin or a brow; a weak prior lets the depth decide wherever the patch is curved at all.
-  // The flow's slide is its own stream of offsets (README, "A performance"): low-passed over
-  // its node spacing rather than the transfer's 10 edges (the nodes already set its scale),
-  // and over time at `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred
-  // of the frame's noisy points, and in a direction where its patch is nearly flat the depth
-  // noise comes through amplified, fresh in every frame. On the denoised depth (job.depth.smooth)
-  // it needs no lower cut-off than the fit's own 4 Hz (at 2 Hz, which the raw pixels needed,
-  // it trimmed speech); the option is kept for depth that is noisier still.
-  double flow_spacing = 4;
-  double flow_prior = 0.005;
+  // The flow's slide (job.flow_spacing, job.flow_prior, job.flow_rounds) is its own stream of
+  // offsets (README, "A performance"): low-passed over its node spacing, and over time at
+  // `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred of the frame's
+  // noisy points, and in a direction where its patch is nearly flat the depth noise comes
+  // through amplified, fresh in every frame. On the denoised depth (job.depth.smooth) it needs
+  // no lower cut-off than the fit's own 4 Hz (at 2 Hz, which the raw pixels needed, it trimmed
+  // speech); the option is kept for depth that is noisier still.
   double flow_cutoff = 4.0;
-  int flow_rounds = 6;
 };
 
 struct FrameReport {

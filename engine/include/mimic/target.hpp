@@ -28,6 +28,10 @@ struct Target {
 
   // Estimates normals by PCA over the k nearest points, oriented toward `viewpoint`.
   void estimate_normals(int k = 12, const Vec3& viewpoint = Vec3::Zero());
+  // A copy of the points and borders with normals estimated so (a depth camera's noise leaves
+  // the pixel grid's normals pointing almost anywhere: a surface to align or slide onto wants
+  // k = 40).
+  Target renormalised(int k, const Vec3& viewpoint) const;
   // Applies x -> s R x + t to points and R to normals; the index follows on its next use.
   void transform(double s, const Eigen::Matrix3d& R, const Vec3& t);
 
