@@ -202,6 +202,28 @@ TEST_CASE("faces: with B's neutral image, two fits put the jaw on A's face at un
   CHECK(two_fit_rows == 1);
 }
 
+TEST_CASE("faces: with B's neutral image, the skin's slide from the depth follows a brow raise the fits barely see") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  // The brows move 8 mm and more along the forehead, where the depth's normals see 2-3 mm of it.
+  const std::string c = faces + "/c07_brow_raise_A-id0_B-id1", d = temp_dir();
+  auto moving = [&](const std::string& extra, const std::string& name) {
+    const auto r = run_mimic("-q bench --cases " + c + " --targets clean -p two-fits --transfer displacement -o " + d + "/" +
+                             name + " --keep " + d + "/" + name + "-runs " + extra);
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(read_file(d + "/" + name + ".json"));
+    const auto report = nlohmann::json::parse(read_file(d + "/" + name + "-runs/c07_brow_raise_A-id0_B-id1-clean-0-0.report.json"));
+    return std::make_pair(j["rows"][1]["transfer"]["moving_mean_mm"].get<double>(), report["transfer_slide"]["nodes"].get<int>());
+  };
+  const auto [with, nodes] = moving("", "slide");
+  const auto [without, none] = moving("--flow-spacing 0", "no-slide");
+  MESSAGE("brow raise, moving vertices: " << with << " mm with the slide (" << nodes << " nodes), " << without << " without");
+  CHECK(with < without - 0.2);
+  CHECK(nodes > 100);
+  CHECK(none == 0);
+}
+
 namespace {
 // x -> T x for a 4 x 4 row-major JSON matrix.
 mimic::Similarity pose(const nlohmann::json& m) {

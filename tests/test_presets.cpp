@@ -50,6 +50,14 @@ nlohmann::json report_of(const mimic::test::GridCase& c, const std::string& extr
   return {{"pipeline", j["pipeline"]}, {"schedule", j["schedule"]}};
 }
 
+// `expansion` without its "--depth-smooth N", if it has one.
+std::string without_depth_smooth(std::string expansion) {
+  const auto at = expansion.find(" --depth-smooth ");
+  if (at == std::string::npos) return expansion;
+  const auto end = expansion.find(' ', at + 16);
+  return expansion.erase(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
 }  // namespace
 
 TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
@@ -63,7 +71,9 @@ TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
     CAPTURE(name);
     const nlohmann::json by_name = report_of(c, "--pipeline " + name);
     const std::string R = read_file(c.dir + "/out/R.ply");
-    CHECK(by_name == report_of(c, expansion));
+    // The grid's target is a cloud: a preset's --depth-smooth applies to depth images only, and
+    // given by hand it is refused there ("presets: a preset's depth smoothing" checks it on one).
+    CHECK(by_name == report_of(c, without_depth_smooth(expansion)));
     CHECK(R == read_file(c.dir + "/out/R.ply"));
   }
   // Without a pipeline a transfer runs the preset `default`.
@@ -105,4 +115,28 @@ TEST_CASE("presets: bench runs a preset with its schedule and says so in each ro
   // The transfer's repair, as the child reported it (README, "Contacts, then the guard").
   CHECK(row["repair"]["untangled"].get<int>() >= 0);
   CHECK(row["repair"]["held_back"].get<int>() >= 0);
+}
+
+TEST_CASE("presets: a preset's depth smoothing applies to a depth image, and --depth-smooth given wins") {
+  const std::string faces = mimic::test::shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string C = faces + "/c01_jaw_open_A-id0_B-id1/", dir = mimic::test::temp_dir(), out = dir + "/R.obj";
+  const std::string run = "-q transfer -r " + C + "A_neutral.obj -t " + C + "B_expr_depth.png --camera " + C +
+                          "camera.json --base-ref " + C + "A_landmarks.txt --base-target " + C + "B_landmarks.txt -o " + out;
+  auto smoothing = [&](const std::string& extra) {
+    const auto r = run_mimic(run + " " + extra);
+    CAPTURE(extra);
+    CAPTURE(r.out);
+    REQUIRE(r.code == 0);
+    return nlohmann::json::parse(read_file(dir + "/R.report.json"))["inputs"]["depth_smooth_pixels"];
+  };
+  const auto listed = listed_presets();
+  CHECK(contains(listed.at("default"), "--depth-smooth 2"));
+  CHECK(smoothing("") == 2);  // the preset default, as listed
+  const std::string R = read_file(out);
+  CHECK(smoothing(listed.at("default")) == 2);  // its expansion runs the same
+  CHECK(R == read_file(out));
+  CHECK(smoothing("--depth-smooth 0") == 0);  // given, it wins
+  CHECK(R != read_file(out));
+  CHECK(smoothing("--pipeline seed") == 0);  // the seed reads the pixels as they are
 }

@@ -33,9 +33,9 @@ const std::vector<Preset>& presets() {
     one.base_rings = 2, one.depth_smooth = 2;
     t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
-                           "little weight and pulling along the normal only",
+                           "little weight and pulling along the normal only, denoised",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
-    two.pull = "plane", two.iterations = 3, two.edge_unit = "face";
+    two.pull = "plane", two.iterations = 3, two.edge_unit = "face", two.depth_smooth = 2;
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};
