@@ -398,5 +398,7 @@ TEST_CASE("faces: the smile on a mesh four times as dense fits as the 9.4k one d
                                    << dense_mesh_edges.second << ")");
   CHECK(dense.first < coarse.first + 0.05);
   CHECK(dense.second == 0);  // untangle undid every crossing: the guard held nothing back
-  CHECK(dense_mesh_edges.first > coarse.first + 0.5);
+  // Counted in its own edges the denser fit searches half as far, weighs the depth and the base
+  // points otherwise and pulls a base point's patch half as wide: worse by about 0.2 mm.
+  CHECK(dense_mesh_edges.first > dense.first + 0.1);
 }

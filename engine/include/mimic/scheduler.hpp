@@ -50,7 +50,9 @@ struct SchedulerOptions {
   bool warm_start = true;
   // A base point pulls the vertices within this many rings of its vertex, all by the same
   // offset: a lone pulled vertex raises a spike (and flips its fan), a patch moves smoothly.
-  // 3 rings is about 1 cm on a face mesh of 10k vertices.
+  // 3 rings is about 1 cm on a face mesh of 10k vertices. With edge_unit "face" the rings are
+  // counted in unit edges (round(base_rings / edge ratio) of F's own), so that the patch keeps
+  // its size on a denser mesh of one face.
   int base_rings = 3;
   // The RMS distance from the target points to R after every iteration. It is reporting only
   // (nothing reads it to decide), and it costs about as much as an iteration's search (a box
