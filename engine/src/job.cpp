@@ -215,7 +215,8 @@ Target neutral_surface(const Inputs& neutral) {
 
 SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
                      const Target& surface, const Points& R0) {
-  if (!(opt.flow_spacing > 0)) return {};
+  if (!(opt.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
+  if (opt.flow_spacing == 0) return {};
   DepthFlowOptions fo;
   fo.spacing = opt.flow_spacing * unit_edge(schedule, neutral.F, neutral.base);
   fo.prior = opt.flow_prior;

@@ -233,7 +233,6 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   if (!(opt_.fps > 0)) throw InputError("--fps must be positive");
   if (opt_.iterations < 1) throw InputError("--frame-iterations must be at least 1");
   if (!(opt_.rest_seconds >= 0)) throw InputError("--rest-seconds must be 0 or more");
-  if (!(opt_.job.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
   JobOptions nj = opt_.job;
   if (nj.has_neutral()) {
     nj = nj.neutral_view();
