@@ -116,6 +116,7 @@ class Arap final : public Deformation {
     rest_ = F.positions();
     // One-rings as CSR (neighbour, weight), for the local step and the right-hand side.
     start_.assign(n + 1, 0);
+    rest_edges_ = 0;
     nbr_.clear();
     wgt_.clear();
     std::vector<Eigen::Triplet<double>> t;
@@ -129,6 +130,7 @@ class Arap final : public Deformation {
         nbr_.push_back(j);
         wgt_.push_back(w);
         sum += w;
+        rest_edges_ += w * (rest_.row(i) - rest_.row(j)).squaredNorm();
         t.emplace_back(i, j, -w);  // kept even where w = 0: the pattern must not depend on values
       }
       t.emplace_back(i, i, sum);
@@ -202,6 +204,7 @@ class Arap final : public Deformation {
   int iterations_;
   bool global_scale_;
   double scale_ = 1.0;  // with scale=global: the rest shape's scale, kept from solve to solve
+  double rest_edges_ = 0;  // Σ_i Σ_j w_ij |p_i − p_j|², both directions of every edge
   Points rest_;
   std::vector<int> start_, nbr_;
   std::vector<double> wgt_;
@@ -220,23 +223,25 @@ class Arap final : public Deformation {
     return b;
   }
 
-  // The energy ½ Σ_ij w_ij |x_i − x_j − s g_ij|² + soft terms, at x = s·Xb + Xc (Xb = A⁻¹b,
-  // Xc = A⁻¹c), is least where s·Σ w|g|² = Σ w (x_i − x_j)·g_ij (the soft terms do not
-  // depend on s), so s = C / (G − B) with G = Σ w|g|², B and C the sums of w (·_i − ·_j)·g_ij
-  // over Xb and Xc. G − B = Σ w|g|² − 2 bᵀA⁻¹b > 0, as A is L plus a positive diagonal. Clamped
-  // to [0.5, 2]: a face does not halve or double.
+  // The header's energy with s, ½ Σ_i Σ_j w_ij |x_i − x_j − s R_i (p_i − p_j)|² + soft terms
+  // (the one the local step minimises), at x = s·Xb + Xc (Xb = A⁻¹b, Xc = A⁻¹c), is least where
+  // s·G = Σ w (x_i − x_j)·R_i(p_i − p_j), G = Σ w|p_i − p_j|² (rotations keep lengths; the
+  // soft terms do not depend on s). Over both directions of an edge the right side is
+  // Σ w (x_i − x_j)·g_ij, so s = C / (G − B), B and C the sums of w (·_i − ·_j)·g_ij over Xb and
+  // Xc. G − B is the energy's curvature in s, positive wherever the soft terms reach every
+  // component (stay > 0): a relative threshold keeps the last s where it is not. Clamped to
+  // [0.5, 2]: a face does not halve or double.
   double joint_scale(const Eigen::MatrixXd& Xb, const Eigen::MatrixXd& Xc) const {
-    double G = 0, B = 0, C = 0;
+    double B = 0, C = 0;
     for (int i = 0; i < static_cast<int>(rot_.size()); ++i)
       for (int k = start_[i]; k < start_[i + 1]; ++k) {
         const int j = nbr_[k];
         const Vector3d g = turned_edge(i, k);
-        G += wgt_[k] * g.squaredNorm();
         B += wgt_[k] * (Xb.row(i) - Xb.row(j)).dot(g.transpose());
         C += wgt_[k] * (Xc.row(i) - Xc.row(j)).dot(g.transpose());
       }
-    const double den = G - B;
-    return den > 0 ? std::clamp(C / den, 0.5, 2.0) : scale_;
+    const double den = rest_edges_ - B;
+    return den > 1e-12 * rest_edges_ ? std::clamp(C / den, 0.5, 2.0) : scale_;
   }
 };
 
@@ -253,7 +258,7 @@ StrategyInfo<Deformation> arap_info() {
             "weight pulling every vertex toward where it is now (dimensionless); keeps parts no "
             "constraint reaches, such as separate components, in place and the system regular"},
            {"iterations", ParamType::Int, "4",
-            "local/global iterations per solve; each costs one 3-column back-substitution"},
+            "local/global iterations per solve; each costs one 3-column back-substitution (6 with scale=global)"},
            {"scale", ParamType::Choice, "fixed",
             "fixed: F's size is kept; global: the rest shape takes the one scale that fits R best, "
             "re-estimated with the rotations (as similar as possible: a smaller or larger face costs nothing)",
