@@ -91,7 +91,7 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
   cmd.add_flag("--guard-once", s.guard_once,
                "guard once, after the last iteration (untangle, then hold back what still crosses), not after every deformation");
   cmd.add_flag("!--no-warm-start", s.warm_start, "do not deform with the base points alone before the first search");
-  cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and the rings around it this many edges of --edge-unit across (mesh: this many rings)")
+  cmd.add_option("--base-rings", s.base_rings, "a base point pulls its vertex and its neighbours out to this many edges of --edge-unit (mesh: this many rings)")
       ->check(kNonNegative)->capture_default_str();
   cmd.add_flag("--rms", s.rms_last,
                "measure the RMS distance from the target's points to R at the end (the report's final_rms; "

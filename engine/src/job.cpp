@@ -1,7 +1,5 @@
 #include "mimic/job.hpp"
 
-#include "mimic/depth_flow.hpp"
-
 #include <charconv>
 #include <chrono>
 #include <cmath>

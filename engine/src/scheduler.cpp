@@ -392,8 +392,9 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
   }
   const Triangles& faces = faces_;
   const std::vector<std::pair<int, int>>& allowed = allowed_;
-  // The base points' patches are `base_rings` unit edges across: on a denser mesh of one face,
-  // as many more rings (2 rings of the 9.4k ICT mesh are 8 of its twice subdivided 148k one).
+  // The base points' patches reach `base_rings` unit edges from their vertex: on a denser mesh
+  // of one face, as many more rings (2 rings of the 9.4k ICT mesh are 8 of its twice subdivided
+  // 148k one).
   const int rings = options_.base_rings == 0 || options_.edge_unit != "face"
                         ? options_.base_rings
                         : std::max(1, static_cast<int>(std::lround(options_.base_rings / edge_ratio)));
