@@ -260,8 +260,9 @@ StrategyInfo<Deformation> arap_info() {
            {"iterations", ParamType::Int, "4",
             "local/global iterations per solve; each costs one 3-column back-substitution (6 with scale=global)"},
            {"scale", ParamType::Choice, "fixed",
-            "fixed: F's size is kept; global: the rest shape takes the one scale that fits R best, "
-            "re-estimated with the rotations (as similar as possible: a smaller or larger face costs nothing)",
+            "fixed: F's size is kept; global: the rest shape takes one scale, solved with the positions in "
+            "every global step but the base points' warm start (as similar as possible: a smaller or larger "
+            "face costs nothing)",
             {"fixed", "global"}}},
           [](const Params& p) { return std::make_unique<Arap>(p); }};
 }
