@@ -212,14 +212,16 @@ Target neutral_surface(const Inputs& neutral) {
 }
 
 SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
-                     const Target& surface, const Points& R0) {
+                     const Points& R0, const Target* surface) {
   if (!(opt.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
   if (opt.flow_spacing == 0) return {};
   DepthFlowOptions fo;
   fo.spacing = opt.flow_spacing * unit_edge(schedule, neutral.F, neutral.base);
   fo.prior = opt.flow_prior;
   fo.rounds = opt.flow_rounds;
-  return SkinSlide(neutral.F, R0, surface, resolve_radius(schedule, neutral.F, neutral.base), fo);
+  const double reach = resolve_radius(schedule, neutral.F, neutral.base);
+  if (surface) return SkinSlide(neutral.F, R0, *surface, reach, fo);
+  return SkinSlide(neutral.F, R0, neutral_surface(neutral), reach, fo);
 }
 
 JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs& in, const Inputs* neutral,
@@ -261,7 +263,7 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
     // The fits see the motion across the skin; along it the depth still shows where B's
     // neutral surface went (README, "Two fits").
-    const SkinSlide slide = skin_slide(opt, schedule, *neutral, neutral_surface(*neutral), r.neutral_fit->positions);
+    const SkinSlide slide = skin_slide(opt, schedule, *neutral, r.neutral_fit->positions);
     if (!slide.empty()) r.positions += slide.offsets(r.fit.positions, in.T);
     r.slide_nodes = slide.nodes();
     // Parts that touch in F and that the expression presses together move together first

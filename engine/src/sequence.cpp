@@ -274,7 +274,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F, s.neutral.base));
   s.surface = neutral_surface(s.neutral);
   s.transfer->precompute(F);
-  s.slide = skin_slide(opt_.job, sched, s.neutral, s.surface, s.R0);
+  s.slide = skin_slide(opt_.job, sched, s.neutral, s.R0, &s.surface);
   if (!s.slide.empty()) s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();

@@ -119,10 +119,11 @@ struct JobResult {
 Target neutral_surface(const Inputs& neutral);
 
 // The skin's slide of `opt` (flow_spacing, flow_prior, flow_rounds; empty with flow_spacing 0)
-// over R0, the neutral fit of `neutral` (its F and base points; `surface` its neutral_surface),
-// with D and the edge unit of `schedule`.
+// over R0, the neutral fit of `neutral` (its F and base points), with D and the edge unit of
+// `schedule`. `surface`: neutral's neutral_surface where the caller has it; made here (only
+// when the slide is on) where it is null.
 SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
-                     const Target& surface, const Points& R0);
+                     const Points& R0, const Target* surface = nullptr);
 
 // Runs the fit(s) and the transfer. `neutral` is needed exactly when opt.has_neutral().
 // `before_fit` (optional) is told "neutral" or "expression" before each fit starts.
