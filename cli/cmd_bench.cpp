@@ -150,6 +150,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::uint32_t base_noise_seed = 1;
     int depth_smooth = 0;  // the depth images' denoising, pixels (DepthOptions::smooth)
     JobOptions flow;       // its flow_* options, for the two-fit runs
+    std::string neutral_deform;  // theirs too (JobOptions::neutral_deformation), over a preset's
     SequenceBench seq;
   };
   auto st = std::make_shared<State>();
@@ -191,6 +192,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       ->check(CLI::Range(0, 50))
       ->capture_default_str();
   add_flow_options(*cmd, st->flow);  // the two-fit runs' (see 'mimic transfer --help')
+  add_neutral_deform_option(*cmd, st->neutral_deform);
   // Everything from -p on, the schedule options included, is for still cases only.
   const auto all = cmd->get_options();
   still_only.assign(all.begin() + before_still, all.end());
@@ -210,17 +212,17 @@ Command add_bench(CLI::App& app, Globals& g) {
     if (cmd->count("--base-noise-seed") > 0 && !(st->base_noise > 0))
       throw InputError("--base-noise-seed seeds the noise of --base-noise, and there is none");
     // Each pipeline as it runs: a preset brings its schedule, and the options given here win.
-    struct Plan {
-      PipelineSpec spec;
-      SchedulerOptions schedule;
-      DepthOptions depth;  // only its smoothing is the plan's own
-    };
-    std::vector<Plan> plans;
+    // Of a plan's JobOptions only the pipeline, the schedule, the depth's smoothing and the
+    // neutral deformation are its own.
+    JobOptions given;
+    given.schedule = st->schedule, given.depth.smooth = st->depth_smooth;
+    if (!st->neutral_deform.empty()) given.neutral_deformation = StrategySpec::parse(st->neutral_deform);
+    std::vector<JobOptions> plans;
     for (const auto& p : st->pipelines) {
-      Plan plan{{}, st->schedule, {}};
-      plan.depth.smooth = st->depth_smooth;
-      plan.spec = resolve_pipeline(p, plan.schedule, given_on(*cmd), &plan.depth);
-      make_pipeline(g.registry, plan.spec);  // fail early
+      JobOptions plan = given;
+      resolve_pipeline(p, plan, given_on(*cmd));
+      make_pipeline(g.registry, plan.pipeline);  // fail early
+      make_pipeline(g.registry, plan.neutral_pipeline());
       plans.push_back(plan);
     }
     for (const auto& t : st->transfers)
@@ -292,7 +294,9 @@ Command add_bench(CLI::App& app, Globals& g) {
           Row r{name, kind, p, t};
           const std::string stem = (work / (name + "-" + kind + "-" + std::to_string(&p - &st->pipelines[0]) + "-" +
                                             std::to_string(&t - &st->transfers[0]))).string();
-          const auto& [spec, so, depth] = plans[&p - &st->pipelines[0]];
+          const JobOptions& plan = plans[&p - &st->pipelines[0]];
+          const PipelineSpec& spec = plan.pipeline;
+          const SchedulerOptions& so = plan.schedule;
           std::vector<std::string> args{self, "-q"};
           if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
           args.insert(args.end(), {"transfer", "-r", job.reference, "-t", job.target, "--camera", job.camera,
@@ -304,6 +308,8 @@ Command add_bench(CLI::App& app, Globals& g) {
                                      base_neutral, "--transfer", t, "--flow-spacing", std::to_string(st->flow.flow_spacing),
                                      "--flow-prior", std::to_string(st->flow.flow_prior), "--flow-rounds",
                                      std::to_string(st->flow.flow_rounds)});
+          if (t != "fit" && !plan.neutral_deformation.name.empty())
+            args.insert(args.end(), {"--neutral-deform", plan.neutral_deformation.str()});
           if (!so.guard) args.push_back("--no-guard");
           if (so.guard && so.guard_once) args.push_back("--guard-once");
           if (!so.warm_start) args.push_back("--no-warm-start");
@@ -316,7 +322,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           if (so.radius > 0) args.insert(args.end(), {"--radius", std::to_string(so.radius)});
           else args.insert(args.end(), {"--radius-edges", std::to_string(so.radius_edges)});
           if (so.rms_every_iteration) args.push_back("--rms-every-iteration");
-          args.insert(args.end(), {"--depth-smooth", std::to_string(depth.smooth)});
+          args.insert(args.end(), {"--depth-smooth", std::to_string(plan.depth.smooth)});
           if (t != "fit") args.push_back("--rms");  // the two-fit rows' fit rms is the run's own (below)
           progress.start(name + " " + kind + " " + p + (t == "fit" ? "" : " => " + t));
           const int code = run_child(args, stem + ".log", r.wall_ms, r.peak_mb);
@@ -364,18 +370,19 @@ Command add_bench(CLI::App& app, Globals& g) {
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     // The settings of a run, so that a table made from this file can say what it shows: at the
     // top those every run shared, and in a row those of its own where a preset changed them.
-    auto settings_of = [&](const SchedulerOptions& so, int depth_smooth) {
-      return nlohmann::json{{"depth_smooth", depth_smooth},
+    auto settings_of = [&](const JobOptions& plan) {
+      const SchedulerOptions& so = plan.schedule;
+      return nlohmann::json{{"depth_smooth", plan.depth.smooth}, {"neutral_deform", plan.neutral_deformation.str()},
           {"align", st->align}, {"align_points", st->align_points}, {"iterations", so.iterations},
           {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"edge_unit", so.edge_unit}, {"relax", so.relax}, {"step", so.step},
           {"pull", so.pull}, {"guard", so.guard}, {"guard_once", so.guard && so.guard_once}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
           {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed},
-          {"flow_spacing", st->flow.flow_spacing}};
+          {"flow_spacing", st->flow.flow_spacing}, {"flow_prior", st->flow.flow_prior}, {"flow_rounds", st->flow.flow_rounds}};
     };
-    const nlohmann::json settings = settings_of(st->schedule, st->depth_smooth);
+    const nlohmann::json settings = settings_of(given);
     std::map<std::string, std::pair<std::string, nlohmann::json>> planned;  // pipeline as given -> as run
     for (size_t i = 0; i < plans.size(); ++i)
-      planned[st->pipelines[i]] = {plans[i].spec.str(), settings_of(plans[i].schedule, plans[i].depth.smooth)};
+      planned[st->pipelines[i]] = {plans[i].pipeline.str(), settings_of(plans[i])};
     nlohmann::json js = {{"settings", settings}, {"rows", nlohmann::json::array()}, {"baselines_mm", baselines}};
     auto ms = [](const Row& r, const char* k) { return r.ms.contains(k) ? r.ms[k].get<double>() : 0.0; };
     struct Mean {

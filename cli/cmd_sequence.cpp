@@ -48,7 +48,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("sequence", "animate F from a depth video of B: A.glb, sequence.json");
   struct State {
     SequenceOptions seq;
-    std::string frames, base_frames, out, pipeline = kSequencePreset;
+    std::string frames, base_frames, out, pipeline = kSequencePreset, neutral_deform;
     bool obj = false;
   };
   auto st = std::make_shared<State>();
@@ -78,6 +78,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--pipeline", st->pipeline,
                   "a preset or corr+filter+...+deform for every fit (see 'mimic list'; the options given here win over a preset's)")
       ->capture_default_str();
+  add_neutral_deform_option(*cmd, st->neutral_deform);
   cmd->add_option_function<std::string>(
       "--transfer", [st](const std::string& s) { st->seq.job.transfer = StrategySpec::parse(s); },
       std::string("transfer strategy for R0 -> R1 of each frame (default ") + kSequenceTransfer + ")");
@@ -104,7 +105,8 @@ Command add_sequence(CLI::App& app, Globals& g) {
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
     SequenceOptions& seq = st->seq;
-    seq.job.pipeline = resolve_pipeline(st->pipeline, seq.job.schedule, given_on(*cmd), &seq.job.depth);
+    resolve_pipeline(st->pipeline, seq.job, given_on(*cmd));
+    if (!st->neutral_deform.empty()) seq.job.neutral_deformation = StrategySpec::parse(st->neutral_deform);
     // A preset's pull auto (the seed's) means plane on a depth image, and every frame is one.
     if (seq.job.schedule.pull == "auto") seq.job.schedule.pull = "plane";
     make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read

@@ -135,6 +135,12 @@ void add_depth_options(CLI::App& cmd, DepthOptions& d) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
 
+CLI::Option* add_neutral_deform_option(CLI::App& cmd, std::string& spec) {
+  return cmd.add_option("--neutral-deform", spec,
+                        "the neutral fit's deformation strategy spec, where it is not the expression's (default: the "
+                        "preset's, else --deform's)");
+}
+
 std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job) {
   return {cmd.add_option("--flow-spacing", job.flow_spacing,
                          "follow the skin's motion along itself from B's neutral view to the expression's depth: nodes "
@@ -153,7 +159,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("transfer", "fit the reference mesh F to the target T and write R");
   struct State {
     JobOptions job;
-    std::string out, svg_dir, corr, deform, pipeline;
+    std::string out, svg_dir, corr, deform, neutral_deform, pipeline;
     std::vector<std::string> filters;
   };
   auto st = std::make_shared<State>();
@@ -192,6 +198,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
            "--transfer", [st](const std::string& s) { st->job.transfer = StrategySpec::parse(s); },
            "transfer strategy spec for R0 -> R1 (default displacement; see 'mimic list transfer')"),
        "it puts the change from the neutral fit to the expression fit onto F"},
+      {add_neutral_deform_option(*cmd, st->neutral_deform), "it deforms the neutral fit"},
       {cmd->add_flag("!--no-track", st->job.track, "with a neutral target: fit the expression by deforming F, not R0"),
        "it makes the expression fit start from F instead of the neutral fit"},
       {cmd->add_option("--neutral-icp", st->job.neutral_icp,
@@ -222,11 +229,12 @@ Command add_transfer(CLI::App& app, Globals& g) {
     // The depth options (and --camera) also read the neutral view, which may be the depth image.
     check_depth_options(*cmd, extension(job.target) == ".png" || !job.has_neutral() ? job.target : job.target_neutral);
     const char* fallback = job.has_neutral() ? kTwoFitsDefaultPreset : kDefaultPreset;
-    job.pipeline =
-        resolve_pipeline(st->pipeline.empty() ? fallback : st->pipeline, job.schedule, given_on(*cmd), &job.depth);
-    // Each part given on its own replaces the pipeline's.
+    resolve_pipeline(st->pipeline.empty() ? fallback : st->pipeline, job, given_on(*cmd));
+    // Each part given on its own replaces the pipeline's; a --deform the neutral fit's too,
+    // unless --neutral-deform gives that.
     if (!st->corr.empty()) job.pipeline.correspondence = StrategySpec::parse(st->corr);
-    if (!st->deform.empty()) job.pipeline.deformation = StrategySpec::parse(st->deform);
+    if (!st->deform.empty()) job.pipeline.deformation = StrategySpec::parse(st->deform), job.neutral_deformation = {};
+    if (!st->neutral_deform.empty()) job.neutral_deformation = StrategySpec::parse(st->neutral_deform);
     if (cmd->count("--filter") > 0) {
       job.pipeline.filters.clear();
       for (const auto& f : st->filters)

@@ -454,3 +454,39 @@ TEST_CASE("depth: --depth-smooth denoises the points and normals by a plane over
     }
   CHECK(d_flat / n < 0.0004);
 }
+
+TEST_CASE("depth: a base point moves along its own ray onto the denoised surface") {
+  // A plane 0.7 m away, tilted 30 degrees, through 1.3 mm of depth noise per pixel quantised to
+  // 1 mm (as above); base points at pixels, each with its own pixel's noisy depth.
+  Camera cam;
+  cam.fx = cam.fy = 525, cam.cx = 79.5, cam.cy = 59.5, cam.width = 160, cam.height = 120;
+  const Vec3 n = Vec3(-std::tan(M_PI / 6), 0, 1).normalized();
+  const Vec3 p0(0, 0, 0.7);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.0013);
+  const auto truth = plane(cam, n, p0);
+  DepthImage image;
+  image.width = cam.width, image.height = cam.height;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) image.z.push_back(static_cast<uint16_t>(std::lround((truth(u, v) + noise(rng)) * 1000)));
+  DepthOptions smoothing;
+  smoothing.smooth = 2;
+  const Target T = depth_to_target(image, cam, smoothing, "noisy");
+  double before = 0, after = 0;
+  int count = 0;
+  for (int v = 20; v < 100; v += 9)
+    for (int u = 20; u < 140; u += 11, ++count) {
+      const Vec3 b = depth_pixel_point(image, cam, u, v);
+      const Vec3 s = onto_depth_surface(T, cam, b);
+      CHECK((s / s.z() - b / b.z()).norm() < 1e-12);  // on its own ray: the same pixel
+      before += std::abs(n.dot(b - p0)), after += std::abs(n.dot(s - p0));
+    }
+  before /= count, after /= count;
+  MESSAGE("base points off the plane: " << 1000 * before << " -> " << 1000 * after << " mm");
+  CHECK(after < 0.4 * before);
+  // Nothing of T near its ray (off the image's side), or no point at all: as it was.
+  const Vec3 off(1.0, 0.0, 0.7);
+  CHECK(onto_depth_surface(T, cam, off) == off);
+  const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  CHECK_FALSE(onto_depth_surface(T, cam, nan).allFinite());
+}

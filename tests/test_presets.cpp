@@ -40,21 +40,28 @@ std::string transfer(const mimic::test::GridCase& c, const std::string& extra) {
          c.out + " " + extra;
 }
 
-// Its report's pipeline and schedule.
+// Its report's pipeline and schedule, and the neutral fit's pipeline with two fits.
 nlohmann::json report_of(const mimic::test::GridCase& c, const std::string& extra) {
   const auto r = run_mimic(transfer(c, extra));
   CAPTURE(extra);
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   nlohmann::json j = nlohmann::json::parse(read_file(c.dir + "/out/R.report.json"));
-  return {{"pipeline", j["pipeline"]}, {"schedule", j["schedule"]}};
+  nlohmann::json out = {{"pipeline", j["pipeline"]}, {"schedule", j["schedule"]}};
+  if (j.contains("neutral_fit")) out["neutral_pipeline"] = j["neutral_fit"]["pipeline"];
+  return out;
 }
 
-// `expansion` without its "--depth-smooth N", if it has one.
-std::string without_depth_smooth(std::string expansion) {
-  const auto at = expansion.find(" --depth-smooth ");
+// The grid case's cloud as its own neutral view too: two fits.
+std::string two_fits(const mimic::test::GridCase& c) {
+  return " --target-neutral " + c.cloud + " --base-target-neutral " + c.btgt;
+}
+
+// `expansion` without `option` and its value, if it has them.
+std::string without(std::string expansion, const std::string& option) {
+  const auto at = expansion.find(" " + option + " ");
   if (at == std::string::npos) return expansion;
-  const auto end = expansion.find(' ', at + 16);
+  const auto end = expansion.find(' ', at + option.size() + 2);
   return expansion.erase(at, end == std::string::npos ? std::string::npos : end - at);
 }
 
@@ -72,9 +79,13 @@ TEST_CASE("presets: each runs exactly what 'mimic list' says it expands to") {
     const nlohmann::json by_name = report_of(c, "--pipeline " + name);
     const std::string R = read_file(c.dir + "/out/R.ply");
     // The grid's target is a cloud: a preset's --depth-smooth applies to depth images only, and
-    // given by hand it is refused there ("presets: a preset's depth smoothing" checks it on one).
-    CHECK(by_name == report_of(c, without_depth_smooth(expansion)));
+    // given by hand it is refused there ("presets: a preset's depth smoothing" checks it on one);
+    // --neutral-deform applies to two fits only, refused in one.
+    const std::string one_fit = without(without(expansion, "--depth-smooth"), "--neutral-deform");
+    CHECK(by_name == report_of(c, one_fit));
     CHECK(R == read_file(c.dir + "/out/R.ply"));
+    const nlohmann::json two = report_of(c, "--pipeline " + name + two_fits(c));
+    CHECK(two == report_of(c, without(expansion, "--depth-smooth") + two_fits(c)));
   }
   // Without a pipeline a transfer runs the preset `default`.
   const nlohmann::json plain = report_of(c, "");
@@ -93,6 +104,20 @@ TEST_CASE("presets: an option given beside a preset wins over the preset's, and 
   CHECK(seed["schedule"]["iterations"] == 3);
   CHECK(seed["pipeline"] == "ratio+crossing+arap");  // a part given on its own replaces the preset's
   CHECK(report_of(c, "--pipeline seed --filter none")["pipeline"] == "ratio+laplacian");
+  // two-fits fits R0 with ten times the depth's weight of R1; a --deform deforms both fits, and
+  // --neutral-deform the neutral one alone.
+  const std::string expression = "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03";
+  const nlohmann::json both = report_of(c, "--pipeline two-fits" + two_fits(c));
+  CHECK(both["pipeline"] == expression);
+  CHECK(both["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.3");
+  const nlohmann::json arap = report_of(c, "--pipeline two-fits --deform arap" + two_fits(c));
+  CHECK(arap["pipeline"] == "closest:direction=mesh+distance+normal_angle+arap");
+  CHECK(arap["neutral_pipeline"] == arap["pipeline"]);
+  const nlohmann::json r0 = report_of(c, "--pipeline two-fits --neutral-deform arap:weight=2" + two_fits(c));
+  CHECK(r0["pipeline"] == expression);
+  CHECK(r0["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+arap:weight=2");
+  std::remove(c.out.c_str());
+  mimic::test::expect_error(transfer(c, "--neutral-deform arap"), "--neutral-deform needs --target-neutral", c.out);
   std::remove(c.out.c_str());
   mimic::test::expect_error(transfer(c, "--pipeline sead"), "pipeline 'sead' is no preset (seed, default, two-fits, video)",
                             c.out);

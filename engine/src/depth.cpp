@@ -446,4 +446,27 @@ Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, dou
   return back_project(cam, bu, bv, depth.at(bu, bv) * cam.depth_scale);
 }
 
+Vec3 onto_depth_surface(const Target& T, const Camera& cam, const Vec3& b, double search) {
+  if (!b.allFinite() || !(b.z() > 0) || T.size() == 0) return b;
+  const Vec3 ray = b / b.z();  // z = 1
+  // T's points within `search` pixels of the ray lie within about that many pixel footprints
+  // of b, plus the depth noise along it: a radius search, then the nearest ray in pixels.
+  std::vector<int> ids;
+  std::vector<double> d;
+  T.index().radius(b, (search + 1) * b.z() / cam.fx + 0.02 * b.z(), ids, d);
+  int best = -1;
+  double best_d2 = search * search;
+  for (int j : ids) {
+    const Vec3 p = T.points.row(j).transpose();
+    const double du = cam.fx * (p.x() / p.z() - ray.x()), dv = cam.fy * (p.y() / p.z() - ray.y());
+    if (const double d2 = du * du + dv * dv; d2 <= best_d2) best_d2 = d2, best = j;
+  }
+  if (best < 0) return b;
+  const Vec3 p = T.points.row(best).transpose(), n = T.normals.row(best).transpose();
+  const double along = n.dot(ray);
+  // A plane seen nearly edge-on (at a depth edge) would send b far along its ray.
+  if (!(std::abs(along) > 0.25)) return b;
+  return n.dot(p) / along * ray;
+}
+
 }  // namespace mimic

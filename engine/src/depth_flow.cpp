@@ -26,7 +26,7 @@ DepthFlow::Weights DepthFlow::weigh(const Points& X, const Points& nodes, double
 }
 
 DepthFlow::DepthFlow(const Points& R0, const Target& neutral, double reach, DepthFlowOptions options)
-    : opt_(options), reach_(reach), R0_(R0) {
+    : opt_(options), reach_(reach), robust_(std::max(2 * neutral.spacing(), 1e-12)), R0_(R0) {
   if (!(opt_.spacing > 0) || opt_.rounds < 1 || !(opt_.prior > 0)) throw std::logic_error("DepthFlow: bad options");
   // Nodes: R0's vertices the neutral view sees, no two nearer than `spacing` (greedy, in
   // vertex order, so the same mesh always gets the same nodes).
@@ -80,6 +80,7 @@ Points DepthFlow::correction(const Points& R1, const Points& normals, const Targ
   const int S = static_cast<int>(samples_.rows());
   std::vector<double> residual(S);
   std::vector<char> found(S);
+  std::vector<double> weight(S);
   for (int round = 0; round < opt_.rounds; ++round) {
     // Each sample's nearest point in the frame, in parallel; then the sums, in order (the same
     // result on any number of threads).
@@ -93,19 +94,23 @@ Points DepthFlow::correction(const Points& R1, const Points& normals, const Targ
       const int q = index.nearest(x, reach_);
       if (q < 0) continue;
       found[i] = 1;
-      residual[i] = sample_normals_.row(i).dot(T.points.row(q) - x.transpose());
+      const Vec3 to_q = T.points.row(q).transpose() - x;
+      residual[i] = sample_normals_.row(i).dot(to_q);
+      // Cauchy weights: a sample whose nearest point lies a few pixels off is on a part that
+      // changed (the mouth that opened, an eye that closed), not a patch that moved.
+      weight[i] = 1.0 / (1.0 + to_q.squaredNorm() / (robust_ * robust_));
     }
     for (int k = 0; k < K; ++k) A[k].setZero(), b[k].setZero();
     for (int i = 0; i < S; ++i) {
       if (!found[i]) continue;
       const int s0 = at_samples_.start[i], s1 = at_samples_.start[i + 1];
       const Vec3 n = sample_normals_.row(i).transpose();
-      const double r = residual[i];
-      const Eigen::Matrix3d nn = n * n.transpose();
+      const Eigen::Matrix3d nn = weight[i] * n * n.transpose();
+      const Vec3 rn = weight[i] * residual[i] * n;
       for (int e = s0; e < s1; ++e) {
         const int k = at_samples_.node[e];
         A[k] += at_samples_.w[e] * nn;
-        b[k] += at_samples_.w[e] * r * n;
+        b[k] += at_samples_.w[e] * rn;
       }
     }
     for (int k = 0; k < K; ++k) {

@@ -85,6 +85,11 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
                                          std::to_string(cam.height) + " image");
       if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
     }
+  // On a denoised depth image the base points take its depth too: a detector's point, or the
+  // case's, is one pixel's depth with that pixel's noise (README, "Base points").
+  if (depth && opt.depth.smooth > 0)
+    for (int l = 0; l < base.target.rows(); ++l)
+      base.target.row(l) = onto_depth_surface(T, cam, base.target.row(l).transpose()).transpose();
 }
 
 Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
@@ -198,6 +203,12 @@ void align_to_neutral(Inputs& expr, const Inputs& neutral, const JobOptions& opt
   expr.ms_align += ms_since(t0);
 }
 
+PipelineSpec JobOptions::neutral_pipeline() const {
+  PipelineSpec p = pipeline;
+  if (!neutral_deformation.name.empty()) p.deformation = neutral_deformation;
+  return p;
+}
+
 JobOptions JobOptions::neutral_view() const {
   JobOptions o = *this;
   o.target = target_neutral;
@@ -239,7 +250,7 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
   JobResult r;
   if (neutral) {
     if (before_fit) before_fit("neutral");
-    Scheduler fit0(make_pipeline(registry, opt.pipeline), schedule);
+    Scheduler fit0(make_pipeline(registry, opt.neutral_pipeline()), schedule);
     r.neutral_fit = std::make_unique<TransferResult>(fit0.run(neutral->F, neutral->T, neutral->base, observer));
     if (r.neutral_fit->cancelled) return r;
   }
@@ -405,6 +416,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   json ms = {{"load", in.ms_load}, {"align", in.ms_align}};
   if (job.neutral_fit) {
     json nt = {{"target", opt.target_neutral}, {"base_target", opt.base_target_neutral},
+               {"pipeline", opt.neutral_pipeline().str()},
                {"target_points", neutral->T.size()}, {"alignment", alignment_json(neutral->alignment)},
                {"warnings", neutral->warnings}};
     nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);

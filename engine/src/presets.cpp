@@ -36,6 +36,10 @@ const std::vector<Preset>& presets() {
                            "little weight and pulling along the normal only, denoised",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
     two.pull = "plane", two.iterations = 3, two.edge_unit = "face", two.depth_smooth = 2;
+    // R0 finds B's face with ten times the depth's weight: its depth shows B in full, with no
+    // motion to keep apart from the noise, and where R0 slides R1 - R0 is read off at the wrong
+    // point of the skin.
+    two.neutral_deform = "laplacian:base_weight=10,weight=0.3";
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};
@@ -69,11 +73,12 @@ std::vector<std::pair<std::string, std::string>> preset_options(const Preset& p)
   if (p.base_rings) out.emplace_back("--base-rings", std::to_string(*p.base_rings));
   if (p.guard_once) out.emplace_back("--guard-once", "");
   if (p.depth_smooth) out.emplace_back("--depth-smooth", std::to_string(*p.depth_smooth));
+  if (p.neutral_deform) out.emplace_back("--neutral-deform", *p.neutral_deform);
   return out;
 }
 
-PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
-                              const std::function<bool(const std::string& option)>& given, DepthOptions* depth) {
+void resolve_pipeline(const std::string& text, JobOptions& job,
+                      const std::function<bool(const std::string& option)>& given) {
   const Preset* p = find_preset(text);
   if (!p) {
     if (text.find('+') == std::string::npos) {
@@ -82,11 +87,13 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
       throw InputError("pipeline '" + text + "' is no preset (" + names +
                        ") and no spec corr+[filter+...]+deform; 'mimic list' shows both");
     }
-    return PipelineSpec::parse(text);
+    job.pipeline = PipelineSpec::parse(text);
+    return;
   }
   auto set = [&](const auto& value, auto& field, const char* option) {
     if (value && !given(option)) field = *value;
   };
+  SchedulerOptions& s = job.schedule;
   set(p->iterations, s.iterations, "--iterations");
   // A user's --radius sets D itself, so the preset's D in edge lengths would not apply anyway.
   set(p->radius_edges, s.radius_edges, "--radius-edges");
@@ -97,8 +104,9 @@ PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& s,
   set(p->guard_rings, s.guard_rings, "--guard-rings");
   set(p->base_rings, s.base_rings, "--base-rings");
   if (p->guard_once) s.guard_once = true;  // moot under --no-guard, which turns every guard off
-  if (depth) set(p->depth_smooth, depth->smooth, "--depth-smooth");
-  return PipelineSpec::parse(p->pipeline);
+  set(p->depth_smooth, job.depth.smooth, "--depth-smooth");
+  if (p->neutral_deform && !given("--neutral-deform")) job.neutral_deformation = StrategySpec::parse(*p->neutral_deform);
+  job.pipeline = PipelineSpec::parse(p->pipeline);
 }
 
 }  // namespace mimic

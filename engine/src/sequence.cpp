@@ -246,7 +246,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   // Build the strategies before the files are read: a bad name fails first.
   SchedulerOptions sched = opt_.job.schedule;
   sched.guard = false;  // the fits measure B; the guard watches the transferred result instead
-  Scheduler neutral_fit(make_pipeline(registry, opt_.job.pipeline), sched);
+  Scheduler neutral_fit(make_pipeline(registry, opt_.job.neutral_pipeline()), sched);
   sched.iterations = opt_.iterations;
   sched.rms_last = false;  // reporting only, and sequence.json does not report it
   s_->frame_fit = std::make_unique<Scheduler>(make_pipeline(registry, opt_.job.pipeline), sched);
@@ -545,7 +545,8 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
                     {"flow", {{"spacing_edges", opt.job.flow_spacing}, {"prior", opt.job.flow_prior}, {"rounds", opt.job.flow_rounds},
                               {"cutoff_hz", opt.flow_cutoff},
                               {"nodes", tracker.flow_nodes()}}}};
-  j["neutral_fit"] = {{"alignment", alignment_json(tracker.neutral().alignment)},
+  j["neutral_fit"] = {{"pipeline", job.neutral_pipeline().str()},
+                      {"alignment", alignment_json(tracker.neutral().alignment)},
                       {"target_points", tracker.neutral().T.size()},
                       {"rest_frames", tracker.rest_frames()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};

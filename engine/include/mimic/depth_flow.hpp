@@ -48,6 +48,7 @@ class DepthFlow {
   static Weights weigh(const Points& X, const Points& nodes, double sigma);
   DepthFlowOptions opt_;
   double reach_ = 0;
+  double robust_ = 0;  // the Cauchy scale of a sample's distance to its nearest point: 2 of the view's pixel spacings
   std::vector<int> nodes_;  // R0's vertex ids
   Points R0_, samples_, sample_normals_;
   Weights at_samples_, at_vertices_;

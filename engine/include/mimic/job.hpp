@@ -52,6 +52,10 @@ struct JobOptions {
   // head 5-17 mm off its true pose, against 2-6 mm from the nose and the eye corners.
   std::string align_points = "auto";
   PipelineSpec pipeline;
+  // The neutral fit's deformation, where it is not the pipeline's (an empty name). R0 has to
+  // find B's own face, which its depth shows in full and with no motion yet to keep apart from
+  // the noise; R1 only follows what changed since (neutral_pipeline()).
+  StrategySpec neutral_deformation;
   SchedulerOptions schedule;
   // Optional: B without the expression, in any head pose, with its own base points. Then F is
   // fitted to both (R0, R1) and `transfer` puts R0 -> R1 onto F.
@@ -70,10 +74,12 @@ struct JobOptions {
   // patch is curved at all. A fit sees only the motion across the skin: along it, a brow that
   // rises or a jaw that drops under its skin come from the base points alone (README, "Two fits").
   double flow_spacing = 4;
-  double flow_prior = 0.005;
-  int flow_rounds = 6;
+  double flow_prior = 0.002;
+  int flow_rounds = 12;
 
   bool has_neutral() const { return !target_neutral.empty(); }
+  // The pipeline of the neutral fit R0: `pipeline` with neutral_deformation, if any.
+  PipelineSpec neutral_pipeline() const;
   // These options with the neutral target in the target's place.
   JobOptions neutral_view() const;
 };

@@ -26,6 +26,7 @@ struct Preset {
   // --depth-smooth (DepthOptions::smooth, pixels) for a depth image; a cloud or a mesh has no
   // pixels to smooth, and keeps its points as read.
   std::optional<int> depth_smooth;
+  std::optional<std::string> neutral_deform;  // --neutral-deform (JobOptions::neutral_deformation)
 };
 
 // The presets, in the order `mimic list` shows them.
@@ -42,13 +43,12 @@ inline constexpr const char* kDefaultPreset = "default";  // one fit
 inline constexpr const char* kTwoFitsDefaultPreset = "two-fits";  // with --target-neutral
 inline constexpr const char* kSequencePreset = "video";  // every fit of `mimic sequence`
 
-// A --pipeline value: a preset's name, or a spec corr+filter+...+deform. A preset's schedule
-// settings go into `schedule`, and its depth smoothing into `depth` (when not null), except
-// those `given` says the user gave on the command line (by the option names preset_options
-// uses): an option the user gives wins over the preset. A word without '+' that names no
-// preset is an InputError listing the presets.
-PipelineSpec resolve_pipeline(const std::string& text, SchedulerOptions& schedule,
-                              const std::function<bool(const std::string& option)>& given,
-                              DepthOptions* depth = nullptr);
+// A --pipeline value, a preset's name or a spec corr+filter+...+deform, into `job`: its
+// pipeline, and what the preset sets of its schedule, depth smoothing and neutral deformation,
+// except the options `given` says the user gave on the command line (by the option names
+// preset_options uses): an option the user gives wins over the preset. A word without '+' that
+// names no preset is an InputError listing the presets.
+void resolve_pipeline(const std::string& text, JobOptions& job,
+                      const std::function<bool(const std::string& option)>& given);
 
 }  // namespace mimic
