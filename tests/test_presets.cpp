@@ -104,12 +104,12 @@ TEST_CASE("presets: an option given beside a preset wins over the preset's, and 
   CHECK(seed["schedule"]["iterations"] == 3);
   CHECK(seed["pipeline"] == "ratio+crossing+arap");  // a part given on its own replaces the preset's
   CHECK(report_of(c, "--pipeline seed --filter none")["pipeline"] == "ratio+laplacian");
-  // two-fits fits R0 with ten times the depth's weight of R1; a --deform deforms both fits, and
+  // two-fits fits R0 by ARAP with a hundred times the depth's weight of R1; a --deform deforms both fits, and
   // --neutral-deform the neutral one alone.
   const std::string expression = "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03";
   const nlohmann::json both = report_of(c, "--pipeline two-fits" + two_fits(c));
   CHECK(both["pipeline"] == expression);
-  CHECK(both["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.3");
+  CHECK(both["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,iterations=2,scale=global,weight=3");
   const nlohmann::json arap = report_of(c, "--pipeline two-fits --deform arap" + two_fits(c));
   CHECK(arap["pipeline"] == "closest:direction=mesh+distance+normal_angle+arap");
   CHECK(arap["neutral_pipeline"] == arap["pipeline"]);

@@ -230,8 +230,12 @@ SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, co
   fo.spacing = opt.flow_spacing * unit_edge(schedule, neutral.F, neutral.base);
   fo.prior = opt.flow_prior;
   fo.rounds = opt.flow_rounds;
+  fo.max_samples = opt.flow_samples;
   const double reach = resolve_radius(schedule, neutral.F, neutral.base);
   if (surface) return SkinSlide(neutral.F, R0, *surface, reach, fo);
+  // A denoised depth image has its planes' normals already (DepthOptions::smooth): on the
+  // shared cases they slide as well as 40 neighbours' do, and cost nothing more.
+  if (opt.depth.smooth > 0 && extension(opt.target_neutral) == ".png") return SkinSlide(neutral.F, R0, neutral.T, reach, fo);
   return SkinSlide(neutral.F, R0, neutral_surface(neutral), reach, fo);
 }
 

@@ -36,10 +36,12 @@ const std::vector<Preset>& presets() {
                            "little weight and pulling along the normal only, denoised",
                "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03"};
     two.pull = "plane", two.iterations = 3, two.edge_unit = "face", two.depth_smooth = 2;
-    // R0 finds B's face with ten times the depth's weight: its depth shows B in full, with no
-    // motion to keep apart from the noise, and where R0 slides R1 - R0 is read off at the wrong
-    // point of the skin.
-    two.neutral_deform = "laplacian:base_weight=10,weight=0.3";
+    // R0 finds B's face as one fit does, but with a hundred times the depth's weight of R1: its
+    // view shows B in full, with no motion to keep apart from the noise, and where R0 slides,
+    // R1 - R0 is read off at the wrong point of the skin. ARAP with one global scale, since B's
+    // face is not A's size (Laplacian coordinates keep A's, and left A's chin 18 mm below B's
+    // on the shared jaw case, where the neutral view does not see under it).
+    two.neutral_deform = "arap:base_weight=10,weight=3,scale=global,iterations=2";
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};

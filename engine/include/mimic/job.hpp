@@ -75,7 +75,8 @@ struct JobOptions {
   // rises or a jaw that drops under its skin come from the base points alone (README, "Two fits").
   double flow_spacing = 4;
   double flow_prior = 0.002;
-  int flow_rounds = 12;
+  int flow_rounds = 30;
+  int flow_samples = 12000;  // points of the neutral view the flow fits (DepthFlowOptions::max_samples)
 
   bool has_neutral() const { return !target_neutral.empty(); }
   // The pipeline of the neutral fit R0: `pipeline` with neutral_deformation, if any.
@@ -127,7 +128,8 @@ Target neutral_surface(const Inputs& neutral);
 // The skin's slide of `opt` (flow_spacing, flow_prior, flow_rounds; empty with flow_spacing 0)
 // over R0, the neutral fit of `neutral` (its F and base points), with D and the edge unit of
 // `schedule`. `surface`: neutral's neutral_surface where the caller has it; made here (only
-// when the slide is on) where it is null.
+// when the slide is on, and only if the neutral view is not a denoised depth image, whose own
+// normals then serve) where it is null.
 SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
                      const Points& R0, const Target* surface = nullptr);
 
