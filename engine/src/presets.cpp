@@ -17,19 +17,21 @@ const std::vector<Preset>& presets() {
     seed.iterations = 6, seed.radius_edges = 1.5, seed.relax = 2.0, seed.step = "linear", seed.pull = "auto";
     seed.guard_rings = 2, seed.base_rings = 3, seed.edge_unit = "mesh";
     t.push_back(seed);
-    // One fit: the depth pulls along its normal, the base points lead, three iterations, and the
-    // guard once at the end rather than after every step, which held back whole regions for the
-    // rest of the fit. The shape change is ARAP's with one global scale (as similar as
-    // possible): it keeps F's metric, which places the skin between the base points, and lets
-    // B's face be smaller or larger than A's. Two local/global steps per solve, base points on
-    // two rings, the depth denoised over 5 x 5 pixels, and the last pass searching 5 times as
-    // far (the seed's 2), so that what the base points left far from the depth is pulled there
-    // too (README, "A face from a depth image").
+    // One fit: the depth pulls along its normal, the base points lead, and the guard acts once
+    // at the end rather than after every step, which held back whole regions for the rest of the
+    // fit. The shape change is ARAP's with one global scale (as similar as possible): it keeps
+    // F's metric, which places the skin between the base points, and lets B's face be smaller or
+    // larger than A's. Five iterations of one local/global step each, every one going the whole
+    // way (a fresh search after each step does more than a second step on the same pairs, and
+    // costs less than the factorisation it saves), D of 3 edges and 5 times that at the last,
+    // base points on two rings, the depth denoised over 5 x 5 pixels (README, "A face from a
+    // depth image").
     Preset one{"default", "one fit (no --target-neutral): two fits' search and filters, as-similar-as-possible "
-                          "shape change (ARAP with one global scale), three iterations, the last searching 5 times "
+                          "shape change (ARAP with one global scale), five full steps, the last searching 5 times "
                           "as far, the guard once at the end, the depth denoised",
-               "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,weight=0.3,scale=global,iterations=2"};
-    one.iterations = 3, one.relax = 5.0, one.guard_once = true, one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
+               "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,weight=0.3,scale=global,iterations=1"};
+    one.iterations = 5, one.radius_edges = 3.0, one.relax = 5.0, one.step = "full", one.guard_once = true;
+    one.edge_unit = "face";  // pull: the command's auto (plane for a depth image)
     one.base_rings = 2, one.depth_smooth = 2;
     t.push_back(one);
     Preset two{"two-fits", "two fits (with --target-neutral): the settings of README \"Two fits\", the depth with "
