@@ -109,7 +109,7 @@ TEST_CASE("presets: an option given beside a preset wins over the preset's, and 
   const std::string expression = "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03";
   const nlohmann::json both = report_of(c, "--pipeline two-fits" + two_fits(c));
   CHECK(both["pipeline"] == expression);
-  CHECK(both["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,iterations=2,scale=global,weight=3");
+  CHECK(both["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+arap:base_weight=10,iterations=1,scale=global,weight=3");
   const nlohmann::json arap = report_of(c, "--pipeline two-fits --deform arap" + two_fits(c));
   CHECK(arap["pipeline"] == "closest:direction=mesh+distance+normal_angle+arap");
   CHECK(arap["neutral_pipeline"] == arap["pipeline"]);

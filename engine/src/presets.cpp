@@ -43,7 +43,7 @@ const std::vector<Preset>& presets() {
     // R1 - R0 is read off at the wrong point of the skin. ARAP with one global scale, since B's
     // face is not A's size (Laplacian coordinates keep A's, and left A's chin 18 mm below B's
     // on the shared jaw case, where the neutral view does not see under it).
-    two.neutral_deform = "arap:base_weight=10,weight=3,scale=global,iterations=2";
+    two.neutral_deform = "arap:base_weight=10,weight=3,scale=global,iterations=1";
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
                           "base points put them (sequence.hpp)", kSequencePipeline};
