@@ -58,8 +58,9 @@ struct SequenceOptions {
     // smooth): a depth camera's noise, fresh in every frame, otherwise makes the pixel grid's
     // normals point almost anywhere.
     job.depth.smooth = 3;
-    // A frame's flow as a still's was before it took 30 rounds over 12,000 points: a video's
-    // frame starts from the last one, near where the flow ends, and has 33 ms.
+    // A frame's flow as it was measured before a still's took 30 rounds over 12,000 points:
+    // with those, the shared video ran at 7 frames/s instead of 11-14, for 1.17 / 1.18 / 1.41 mm
+    // (clean, noisy, detector base points) against 1.16 / 1.19 / 1.45.
     job.flow_prior = 0.005, job.flow_rounds = 6, job.flow_samples = 6000;
   }
   std::vector<std::string> frames, base_frames;  // a depth image and its base points per frame
