@@ -110,6 +110,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
     // A preset's pull auto (the seed's) means plane on a depth image, and every frame is one.
     if (seq.job.schedule.pull == "auto") seq.job.schedule.pull = "plane";
     make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read
+    make_pipeline(g.registry, seq.job.neutral_pipeline());
     g.registry.transfer.create(seq.job.transfer);
     if (seq.job.has_neutral() && seq.job.base_target_neutral.empty())
       throw InputError("--target-neutral needs --base-target-neutral, its own base points");

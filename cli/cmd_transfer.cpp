@@ -254,6 +254,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
       if (job.base_target_neutral.empty())
         throw InputError("--target-neutral needs --base-target-neutral, its own base points");
       g.registry.transfer.create(job.transfer);
+      make_pipeline(g.registry, job.neutral_pipeline());
     }
     OutputBatch batch;  // writes nothing until commit
     Inputs in = load_inputs(job);

@@ -118,6 +118,7 @@ TEST_CASE("presets: an option given beside a preset wins over the preset's, and 
   CHECK(r0["neutral_pipeline"] == "closest:direction=mesh+distance+normal_angle+arap:weight=2");
   std::remove(c.out.c_str());
   mimic::test::expect_error(transfer(c, "--neutral-deform arap"), "--neutral-deform needs --target-neutral", c.out);
+  mimic::test::expect_error(transfer(c, "--neutral-deform arap:wieght=3" + two_fits(c)), "arap: unknown parameter 'wieght'", c.out);
   std::remove(c.out.c_str());
   mimic::test::expect_error(transfer(c, "--pipeline sead"), "pipeline 'sead' is no preset (seed, default, two-fits, video)",
                             c.out);
