@@ -477,7 +477,9 @@ TEST_CASE("depth: a base point moves along its own ray onto the denoised surface
   for (int v = 20; v < 100; v += 9)
     for (int u = 20; u < 140; u += 11, ++count) {
       const Vec3 b = depth_pixel_point(image, cam, u, v);
-      const Vec3 s = onto_depth_surface(T, cam, b);
+      Points moved = b.transpose();
+      onto_depth_surface(T, cam, moved);
+      const Vec3 s = moved.row(0).transpose();
       CHECK((s / s.z() - b / b.z()).norm() < 1e-12);  // on its own ray: the same pixel
       before += std::abs(n.dot(b - p0)), after += std::abs(n.dot(s - p0));
     }
@@ -485,8 +487,11 @@ TEST_CASE("depth: a base point moves along its own ray onto the denoised surface
   MESSAGE("base points off the plane: " << 1000 * before << " -> " << 1000 * after << " mm");
   CHECK(after < 0.4 * before);
   // Nothing of T near its ray (off the image's side), or no point at all: as it was.
-  const Vec3 off(1.0, 0.0, 0.7);
-  CHECK(onto_depth_surface(T, cam, off) == off);
-  const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  CHECK_FALSE(onto_depth_surface(T, cam, nan).allFinite());
+  Points odd(2, 3);
+  odd.row(0) << 1.0, 0.0, 0.7;
+  odd.row(1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const Points before_odd = odd;
+  onto_depth_surface(T, cam, odd);
+  CHECK(odd.row(0) == before_odd.row(0));
+  CHECK_FALSE(odd.row(1).allFinite());
 }

@@ -446,27 +446,45 @@ Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, dou
   return back_project(cam, bu, bv, depth.at(bu, bv) * cam.depth_scale);
 }
 
-Vec3 onto_depth_surface(const Target& T, const Camera& cam, const Vec3& b, double search) {
-  if (!b.allFinite() || !(b.z() > 0) || T.size() == 0) return b;
-  const Vec3 ray = b / b.z();  // z = 1
-  // T's points within `search` pixels of the ray lie within about that many pixel footprints
-  // of b, plus the depth noise along it: a radius search, then the nearest ray in pixels.
-  std::vector<int> ids;
-  std::vector<double> d;
-  T.index().radius(b, (search + 1) * b.z() / cam.fx + 0.02 * b.z(), ids, d);
-  int best = -1;
-  double best_d2 = search * search;
-  for (int j : ids) {
+void onto_depth_surface(const Target& T, const Camera& cam, Points& points, double search) {
+  const int W = cam.width, H = cam.height;
+  if (T.size() == 0 || W <= 0 || H <= 0) return;
+  // T's points by pixel: depth_to_target puts each on its own pixel's ray (denoised too).
+  std::vector<int> at(static_cast<size_t>(W) * H, -1);
+  for (int j = 0; j < T.size(); ++j) {
     const Vec3 p = T.points.row(j).transpose();
-    const double du = cam.fx * (p.x() / p.z() - ray.x()), dv = cam.fy * (p.y() / p.z() - ray.y());
-    if (const double d2 = du * du + dv * dv; d2 <= best_d2) best_d2 = d2, best = j;
+    if (!(p.z() > 0)) continue;
+    const long u = std::lround(cam.fx * p.x() / p.z() + cam.cx), v = std::lround(cam.fy * p.y() / p.z() + cam.cy);
+    if (u >= 0 && u < W && v >= 0 && v < H) at[static_cast<size_t>(v) * W + u] = j;
   }
-  if (best < 0) return b;
-  const Vec3 p = T.points.row(best).transpose(), n = T.normals.row(best).transpose();
-  const double along = n.dot(ray);
-  // A plane seen nearly edge-on (at a depth edge) would send b far along its ray.
-  if (!(std::abs(along) > 0.25)) return b;
-  return n.dot(p) / along * ray;
+  const int r = static_cast<int>(std::ceil(search));
+  for (long l = 0; l < points.rows(); ++l) {
+    const Vec3 b = points.row(l).transpose();
+    if (!b.allFinite() || !(b.z() > 0)) continue;
+    const Vec3 ray = b / b.z();  // z = 1
+    const double ub = cam.fx * ray.x() + cam.cx, vb = cam.fy * ray.y() + cam.cy;
+    if (!(ub > -r - 1 && ub < W + r && vb > -r - 1 && vb < H + r)) continue;
+    // Near b: within the pixels' footprint, plus the depth noise along the ray.
+    const double near2 = std::pow((search + 1) * b.z() / cam.fx + 0.02 * b.z(), 2);
+    int best = -1;
+    double best_d2 = search * search;
+    const int uc = static_cast<int>(std::lround(ub)), vc = static_cast<int>(std::lround(vb));
+    for (int v = std::max(0, vc - r); v <= std::min(H - 1, vc + r); ++v)
+      for (int u = std::max(0, uc - r); u <= std::min(W - 1, uc + r); ++u) {
+        const int j = at[static_cast<size_t>(v) * W + u];
+        if (j < 0) continue;
+        const Vec3 p = T.points.row(j).transpose();
+        if ((p - b).squaredNorm() > near2) continue;
+        const double du = cam.fx * (p.x() / p.z() - ray.x()), dv = cam.fy * (p.y() / p.z() - ray.y());
+        if (const double d2 = du * du + dv * dv; d2 <= best_d2) best_d2 = d2, best = j;
+      }
+    if (best < 0) continue;
+    const Vec3 p = T.points.row(best).transpose(), n = T.normals.row(best).transpose();
+    const double along = n.dot(ray);
+    // A plane seen nearly edge-on (at a depth edge) would send b far along its ray.
+    if (!(std::abs(along) > 0.25)) continue;
+    points.row(l) = (n.dot(p) / along * ray).transpose();
+  }
 }
 
 }  // namespace mimic

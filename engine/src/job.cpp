@@ -87,9 +87,7 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
     }
   // On a denoised depth image the base points take its depth too: a detector's point, or the
   // case's, is one pixel's depth with that pixel's noise (README, "Base points").
-  if (depth && opt.depth.smooth > 0)
-    for (int l = 0; l < base.target.rows(); ++l)
-      base.target.row(l) = onto_depth_surface(T, cam, base.target.row(l).transpose()).transpose();
+  if (depth && opt.depth.smooth > 0) onto_depth_surface(T, cam, base.target);
 }
 
 Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {

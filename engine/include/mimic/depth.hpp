@@ -51,11 +51,13 @@ Target depth_to_target(const DepthImage& depth, const Camera& cam, const DepthOp
 // The 3D point seen at pixel (u, v): the nearest valid pixel within `search` pixels, NaN if none.
 Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, double v, int search = 3);
 
-// `b` (camera frame, metres) moved along its own ray onto T (depth_to_target's, in the camera
-// frame): to where the ray meets the tangent plane of the point of T whose ray is nearest, if
-// that is within `search` pixels; `b` as it is otherwise. A base point's depth is one pixel's,
-// with its noise (and quantised to the PNG's unit); on T denoised (DepthOptions::smooth) it
-// gets the plane's depth, averaged over the window.
-Vec3 onto_depth_surface(const Target& T, const Camera& cam, const Vec3& b, double search = 2);
+// Each row b of `points` (#n by 3, camera frame, metres) moved along its own ray onto T
+// (depth_to_target's of `cam`'s image, still in the camera frame): to where the ray meets the
+// tangent plane of the point of T whose ray is nearest, if that is within `search` pixels and
+// near b; b as it is otherwise (NaN rows too). A base point's depth is one pixel's, with its
+// noise (and quantised to the PNG's unit); on T denoised (DepthOptions::smooth) it gets the
+// plane's depth, averaged over the window. T's points are found by their pixels, not a
+// kd-tree: T gets its tree once it is in F's frame.
+void onto_depth_surface(const Target& T, const Camera& cam, Points& points, double search = 2);
 
 }  // namespace mimic
