@@ -1,19 +1,25 @@
 #!/usr/bin/env python3
-"""Writes the README's bench tables from the bench JSON files in docs/: the still images'
+"""Writes the docs' bench tables from the bench JSON files in docs/: the still images'
 (`mimic bench --cases`) and the depth video's (`mimic bench --sequences`).
 
-Each generated block in README.md sits between two HTML comments:
+The pages are README.md and docs/*.md (not the benches' own docs/bench_*.md). Each generated
+block in a page sits between two HTML comments:
 
     <!-- table: KIND FILE[:MODE] ... -->
     ...generated, do not edit...
     <!-- /table -->
 
-KIND says which table (see TABLES below); the files are `mimic bench ... -o docs/NAME` outputs.
-FILE:MODE picks one transfer mode of a file ("fit", "displacement", ...); without it, every mode.
+KIND says which table (see TABLES below); the files are docs/NAME.json, made by the ```sh
+commands the pages show (`mimic bench ... -o out/NAME`: a command a reader copies writes into
+out/, never into a tracked file; `--commands --into docs` gives them writing into docs/, which
+scripts/docs.sh runs). FILE:MODE picks one transfer mode of a file ("fit", "displacement", ...);
+without it, every mode.
 
-    python3 scripts/readme_tables.py           # rewrite README.md
-    python3 scripts/readme_tables.py --check   # exit 1 with a diff if README.md differs
-    python3 scripts/readme_tables.py [--check] --readme OTHER.md   # another copy (tests)
+    python3 scripts/readme_tables.py           # rewrite the pages' tables
+    python3 scripts/readme_tables.py --check   # exit 1 with a diff if a page differs
+    python3 scripts/readme_tables.py --commands [--into docs]   # the bench and picture commands
+    python3 scripts/readme_tables.py [--check] --pages DIR      # the pages of a copy (tests):
+                                                # DIR/README.md and DIR/docs/*.md; JSON stays ours
 
 Standard library only (Debian's python3).
 """
@@ -26,7 +32,6 @@ import textwrap
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-README = ROOT / "README.md"
 SEED = "ratio+crossing+laplacian"
 BLOCK = re.compile(r"(<!-- table: (?P<spec>[^>]*?) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
 
@@ -42,7 +47,7 @@ def load(path):
     try:
         return json.loads((ROOT / path).read_text())
     except (OSError, ValueError) as e:
-        sys.exit(f"{path}: {e}; make it with the command shown beside its table in README.md")
+        sys.exit(f"{path}: {e}; make it with the command shown beside its table (scripts/docs.sh makes them all)")
 
 
 class Bench:
@@ -373,33 +378,52 @@ TABLES = {"shape": shape, "shape-means": shape_means, "means": means, "seed-case
           "transfer": transfer, "transfer-summary": transfer_summary, "phases": phases, "scaling": scaling, "sequences": sequences}
 
 
-SH_BLOCK = re.compile(r"^```sh\n(.*?)^```", re.S | re.M)
+SH_BLOCK = re.compile(r"^ *```sh\n(.*?)^ *```", re.S | re.M)
+# What a docs command writes: a bench file or a picture, into out/ where the pages show it.
+WRITES = re.compile(r"(?:-o |JSON=)(out|docs)/(bench_[^\s;]+|img/[^\s;]+)")
+
+
+def pages(root):
+    """README.md, then docs/*.md by name, the benches' own docs/bench_*.md aside."""
+    return [root / "README.md"] + sorted(p for p in (root / "docs").glob("*.md") if not p.name.startswith("bench_"))
 
 
 def commands(text):
-    """The README's shell blocks that write into docs/: the commands that make its tables."""
-    return [b for b in SH_BLOCK.findall(text) if "docs/" in b]
+    """A page's shell blocks that write a bench file or a picture: the commands behind its tables."""
+    return [b for b in SH_BLOCK.findall(text) if WRITES.search(b)]
 
 
-def check_sources(text):
-    """Every bench file a table reads or the prose cites is written (`-o docs/NAME`, or
-    JSON=docs/NAME.json) by a command the README shows; a loop variable ($s) stands for any value."""
-    outs = []
-    for block in commands(text):
-        for m in re.finditer(r"(?:-o |JSON=)(docs/[^\s;]+)", block):
-            stem = re.escape(m.group(1).removesuffix(".json"))
-            outs.append(re.compile(re.sub(r"\\\$\w+", ".+", stem) + r"(\.json)?$"))
-    used = [arg.partition(":")[0] for m in BLOCK.finditer(text) for arg in m.group("spec").split()[1:]]
-    used += re.findall(r"docs/bench_[\w.-]+?\.(?:json|md)\b", text)  # the prose's figures too
-    return sorted({p for p in used if not any(o.match(p.removesuffix(".md")) for o in outs)})
+def into(block, folder):
+    """A command as shown (writing into out/) made to write its bench files and pictures into folder/."""
+    return re.sub(r"(?<![\w/.])out/(bench_|img/)", folder + r"/\1", block)
 
 
-def render(text):
+def check_sources(texts):
+    """Every bench file a table reads or the prose cites (docs/bench_NAME.json or .md) is written,
+    as out/bench_NAME (`-o out/NAME`, or JSON=out/NAME.json), by a command some page shows; a loop
+    variable ($s) stands for any value. A command shown that writes into docs/ is an error too."""
+    outs, into_docs = [], []
+    for text in texts.values():
+        for block in commands(text):
+            for m in WRITES.finditer(block):
+                if m.group(1) == "docs":
+                    into_docs.append(m.group(0))
+                stem = re.escape("docs/" + m.group(2).removesuffix(".json"))
+                outs.append(re.compile(re.sub(r"\\\$\w+", ".+", stem) + r"(\.json)?$"))
+    used = []
+    for text in texts.values():
+        used += [arg.partition(":")[0] for m in BLOCK.finditer(text) for arg in m.group("spec").split()[1:]]
+        used += re.findall(r"docs/bench_[\w.-]+?\.(?:json|md)\b", text)  # the prose's figures too
+    missing = sorted({p for p in used if not any(o.match(p.removesuffix(".md")) for o in outs)})
+    return missing, into_docs
+
+
+def render(text, page):
     out, pos = [], 0
     for m in BLOCK.finditer(text):
         kind, *args = m.group("spec").split()
         if kind not in TABLES or not args:
-            sys.exit(f"README.md: unknown table '{m.group('spec')}' (kinds: {', '.join(TABLES)})")
+            sys.exit(f"{page}: unknown table '{m.group('spec')}' (kinds: {', '.join(TABLES)})")
         out += [text[pos:m.start()], m.group(1), TABLES[kind](args), m.group(4)]
         pos = m.end()
     out.append(text[pos:])
@@ -407,32 +431,44 @@ def render(text):
 
 
 def main():
-    parser = argparse.ArgumentParser(description="Writes the README's tables from docs/*.json.")
-    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 with a diff if it differs")
-    parser.add_argument("--readme", type=Path, default=README, help="the file to render (default: README.md)")
+    parser = argparse.ArgumentParser(description="Writes the docs' bench tables from docs/*.json.")
+    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 with a diff if a page differs")
+    parser.add_argument("--pages", type=Path, default=ROOT,
+                        help="the folder whose README.md and docs/*.md are the pages (default: the repository)")
     parser.add_argument("--commands", action="store_true",
-                        help="print the README's commands that write docs/ (scripts/readme_regen.sh runs them)")
+                        help="print the pages' commands that make the bench files and pictures (scripts/docs.sh runs them)")
+    parser.add_argument("--into", metavar="FOLDER",
+                        help="with --commands: write the bench files and pictures into FOLDER (docs) instead of out/")
     opt = parser.parse_args()
-    check, readme = opt.check, opt.readme
-    old = readme.read_text()
+    texts = {p: p.read_text() for p in pages(opt.pages)}
     if opt.commands:
-        print("\n".join(commands(old)))
+        blocks = [b for text in texts.values() for b in commands(text)]
+        print("\n".join(into(b, opt.into) if opt.into else b for b in blocks))
         return 0
-    missing = check_sources(old)
-    if missing:
-        print(f"{readme}: no command shown writes {', '.join(missing)} (a ```sh block with -o docs/NAME)", file=sys.stderr)
+    missing, into_docs = check_sources(texts)
+    if into_docs:
+        print(f"a command shown writes into docs/ ({', '.join(into_docs)}): commands write into out/; "
+              f"scripts/docs.sh writes docs/", file=sys.stderr)
         return 1
-    new = render(old)
-    if not check:
-        if new != old:
-            readme.write_text(new)
-        return 0
-    if new == old:
-        return 0
-    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), str(readme),
-                                               f"{readme} as scripts/readme_tables.py writes it"))
-    print(f"{readme}'s tables differ from docs/*.json: run python3 scripts/readme_tables.py", file=sys.stderr)
-    return 1
+    if missing:
+        print(f"no command shown writes {', '.join(missing)} (a ```sh block with -o out/NAME)", file=sys.stderr)
+        return 1
+    differ = []
+    for page, old in texts.items():
+        new = render(old, page)
+        if new == old:
+            continue
+        if not opt.check:
+            page.write_text(new)
+            continue
+        name = str(page.relative_to(opt.pages))
+        sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True), name,
+                                                   f"{name} as scripts/readme_tables.py writes it"))
+        differ.append(name)
+    if differ:
+        print(f"{', '.join(differ)}: tables differ from docs/*.json: run python3 scripts/readme_tables.py", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
