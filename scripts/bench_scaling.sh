@@ -10,7 +10,8 @@
 #   env: BUILD (build folder, default build), OUT (default out/scaling), STEPS (default "0 1 2"),
 #        REPEAT (runs of each fit, default 1; the row has the median wall and every run's),
 #        MIMIC_ARGS (extra transfer options, e.g. a --pipeline), JSON (also write the rows to this
-#        file, e.g. docs/bench_scaling.json, from which scripts/readme_tables.py makes the README's table)
+#        file, e.g. out/bench_scaling.json; docs/bench_scaling.json, which scripts/docs.sh writes, makes
+#        the table of docs/speed.md through scripts/readme_tables.py)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
