@@ -51,7 +51,7 @@ endforeach()
 # A shared library: the mimic program and every plugin it dlopens (docs/plugins.md) must share
 # one copy of the engine, with its code, type information and the registry the program passes
 # to plugins. A static engine would be copied into each plugin as well.
-file(GLOB MIMIC_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*.cpp)
+file(GLOB MIMIC_ENGINE_SOURCES CONFIGURE_DEPENDS engine/src/*/*.cpp)
 add_library(mimic_engine SHARED ${MIMIC_ENGINE_SOURCES})
 add_library(mimic::engine ALIAS mimic_engine)
 set_target_properties(mimic_engine PROPERTIES
@@ -62,6 +62,8 @@ set_target_properties(mimic_engine PROPERTIES
 target_include_directories(mimic_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The engine's private headers, by room: "io/report_json.hpp".
+target_include_directories(mimic_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/engine/src)
 target_compile_features(mimic_engine PUBLIC cxx_std_17)
 target_link_libraries(mimic_engine
   PUBLIC Eigen3::Eigen OpenMeshCore OpenMP::OpenMP_CXX
@@ -123,7 +125,7 @@ install(TARGETS mimic RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY engine/include/mimic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT mimicTargets NAMESPACE mimic:: DESTINATION ${MIMIC_CMAKE_DIR})
 export(EXPORT mimicTargets NAMESPACE mimic:: FILE ${PROJECT_BINARY_DIR}/mimicTargets.cmake)
-file(STRINGS engine/include/mimic/plugin.hpp MIMIC_PLUGIN_ABI_VERSION
+file(STRINGS engine/include/mimic/strategy/plugin.hpp MIMIC_PLUGIN_ABI_VERSION
   REGEX "^#define MIMIC_PLUGIN_ABI_VERSION [0-9]+$")
 string(REGEX REPLACE "[^0-9]" "" MIMIC_PLUGIN_ABI_VERSION "${MIMIC_PLUGIN_ABI_VERSION}")
 # One mimicConfig.cmake serves both: it only finds the public dependencies and includes the

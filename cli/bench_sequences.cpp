@@ -14,8 +14,9 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/metrics.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/eval/metrics.hpp"
+#include "mimic/geometry/crossings.hpp"
 
 namespace mimic::cli {
 

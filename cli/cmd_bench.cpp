@@ -18,7 +18,8 @@
 #include <tuple>
 
 #include "commands.hpp"
-#include "mimic/base_noise.hpp"
+#include "mimic/eval/base_noise.hpp"
+#include "mimic/geometry/crossings.hpp"
 
 extern char** environ;
 

@@ -4,7 +4,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "mimic/evaluation.hpp"
+#include "mimic/eval/evaluation.hpp"
+#include "mimic/geometry/crossings.hpp"
 
 namespace mimic::cli {
 

@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "mimic/io.hpp"
-#include "mimic/metrics.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/eval/metrics.hpp"
 #include "svg.hpp"
 
 namespace mimic::cli {

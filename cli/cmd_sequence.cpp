@@ -8,8 +8,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/sequence.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/video/sequence.hpp"
 
 namespace mimic::cli {
 

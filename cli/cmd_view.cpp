@@ -8,10 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "mimic/error.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/io.hpp"
-#include "mimic/sequence.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/video/sequence.hpp"
 
 #ifdef MIMIC_HAVE_VIEWER
 extern const char* const kViewerPage;  // viewer/page.html with the bundled script (viewer_page.cpp)

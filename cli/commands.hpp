@@ -4,10 +4,10 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
-#include "mimic/evaluation.hpp"
-#include "mimic/job.hpp"
-#include "mimic/presets.hpp"
-#include "mimic/registry.hpp"
+#include "mimic/eval/evaluation.hpp"
+#include "mimic/fit/job.hpp"
+#include "mimic/fit/presets.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic::cli {
 

@@ -17,7 +17,7 @@
 
 #include "builtin.hpp"
 #include "commands.hpp"
-#include "mimic/plugin.hpp"
+#include "mimic/strategy/plugin.hpp"
 
 namespace {
 

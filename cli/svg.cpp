@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "mimic/job.hpp"
+#include "mimic/fit/job.hpp"
 
 namespace mimic {
 

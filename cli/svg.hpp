@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "mimic/metrics.hpp"
-#include "mimic/scheduler.hpp"
+#include "mimic/eval/metrics.hpp"
+#include "mimic/fit/scheduler.hpp"
 
 namespace mimic {
 

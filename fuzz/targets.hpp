@@ -12,10 +12,12 @@
 #include <vector>
 
 #include "builtin.hpp"
-#include "mimic/depth.hpp"
-#include "mimic/error.hpp"
-#include "mimic/io.hpp"
-#include "mimic/job.hpp"
+#include "mimic/depth/depth.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/fit/job.hpp"
 
 namespace mimic::fuzz {
 

@@ -11,10 +11,10 @@
 #include <string>
 
 #include "builtin.hpp"
-#include "mimic/base_points.hpp"
-#include "mimic/error.hpp"
-#include "mimic/mesh.hpp"
-#include "mimic/target.hpp"
+#include "mimic/geometry/base_points.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/geometry/mesh.hpp"
+#include "mimic/geometry/target.hpp"
 
 namespace mimic::test {
 

@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include "mimic/align.hpp"
-#include "mimic/error.hpp"
+#include "mimic/fit/align.hpp"
+#include "mimic/core/error.hpp"
 
 using namespace mimic;
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "helpers.hpp"
-#include "mimic/base_noise.hpp"
+#include "mimic/eval/base_noise.hpp"
 
 using namespace mimic;
 using test::contains;

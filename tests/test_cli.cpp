@@ -11,7 +11,9 @@
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "helpers.hpp"
-#include "mimic/io.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
 
 using mimic::test::exists;
 using mimic::test::run_mimic;

@@ -8,9 +8,11 @@
 
 #include "helpers.hpp"
 #include "png_writer.hpp"
-#include "mimic/depth.hpp"
-#include "mimic/error.hpp"
-#include "mimic/io.hpp"
+#include "mimic/depth/depth.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
 
 using namespace mimic;
 using mimic::test::write_png;

@@ -9,9 +9,11 @@
 
 #include "builtin.hpp"
 #include "helpers.hpp"
-#include "mimic/io.hpp"
-#include "mimic/job.hpp"
-#include "mimic/registry.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/fit/job.hpp"
+#include "mimic/strategy/registry.hpp"
 
 using namespace mimic;
 

@@ -14,8 +14,11 @@
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "helpers.hpp"
-#include "mimic/io.hpp"
-#include "mimic/job.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/fit/job.hpp"
+#include "mimic/geometry/crossings.hpp"
 #include "png_writer.hpp"
 
 using namespace mimic::test;

@@ -3,8 +3,8 @@
 
 #include "builtin.hpp"
 #include "helpers.hpp"
-#include "mimic/job.hpp"
-#include "mimic/surface_distance.hpp"
+#include "mimic/fit/job.hpp"
+#include "mimic/geometry/surface_distance.hpp"
 
 using namespace mimic;
 

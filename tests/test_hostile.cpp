@@ -18,8 +18,10 @@
 #include <vector>
 
 #include "helpers.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/io.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
 #include "png_writer.hpp"
 #include "targets.hpp"
 

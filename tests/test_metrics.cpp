@@ -11,10 +11,13 @@
 #include <random>
 
 #include "helpers.hpp"
-#include "mimic/error.hpp"
-#include "mimic/evaluation.hpp"
-#include "mimic/io.hpp"
-#include "mimic/metrics.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/eval/evaluation.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/eval/metrics.hpp"
+#include "mimic/geometry/crossings.hpp"
 
 using namespace mimic;
 

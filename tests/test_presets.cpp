@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "helpers.hpp"
-#include "mimic/presets.hpp"
+#include "mimic/fit/presets.hpp"
 
 using mimic::test::contains;
 using mimic::test::read_file;

@@ -4,9 +4,11 @@
 
 #include "builtin.hpp"
 #include "helpers.hpp"
-#include "mimic/job.hpp"
-#include "mimic/metrics.hpp"
-#include "mimic/scheduler.hpp"
+#include "mimic/fit/job.hpp"
+#include "mimic/eval/metrics.hpp"
+#include "mimic/fit/scheduler.hpp"
+#include "mimic/geometry/crossings.hpp"
+#include "mimic/fit/guard.hpp"
 
 using namespace mimic;
 

@@ -18,11 +18,14 @@
 
 #include "helpers.hpp"
 #include "png_writer.hpp"
-#include "mimic/depth.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/io.hpp"
-#include "mimic/metrics.hpp"
-#include "mimic/sequence.hpp"
+#include "mimic/depth/depth.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
+#include "mimic/eval/metrics.hpp"
+#include "mimic/video/sequence.hpp"
+#include "mimic/geometry/crossings.hpp"
 
 using namespace mimic;
 

@@ -9,8 +9,10 @@
 #include <string>
 
 #include "helpers.hpp"
-#include "mimic/gltf.hpp"
-#include "mimic/io.hpp"
+#include "mimic/io/gltf.hpp"
+#include "mimic/io/base_point_file.hpp"
+#include "mimic/io/mesh_file.hpp"
+#include "mimic/io/output_batch.hpp"
 
 using namespace mimic;
 namespace fs = std::filesystem;

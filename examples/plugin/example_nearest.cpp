@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "mimic/plugin.hpp"  // MIMIC_PLUGIN, and through it the registry and strategy interfaces
+#include "mimic/strategy/plugin.hpp"  // MIMIC_PLUGIN, and through it the registry and strategy interfaces
 
 namespace {
 

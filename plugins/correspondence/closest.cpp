@@ -16,7 +16,7 @@
 // nearest vertex is the border vertex pulls it outward (a border vertex's nearest-vertex cell is
 // unbounded). With `target`, put `boundary` in the filters where that matters.
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -8,7 +8,7 @@
 #include <limits>
 #include <numeric>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -30,7 +30,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 #include "shifted_cholesky.hpp"
 
 namespace mimic {

@@ -42,7 +42,7 @@
 #include <queue>
 #include <stdexcept>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 #include "shifted_cholesky.hpp"
 
 namespace mimic {

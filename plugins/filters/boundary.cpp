@@ -8,7 +8,7 @@
 // The target side uses Target::on_border (set for depth images: a pixel next to a hole, a depth
 // jump or the image edge). Where it is empty, or does not have one flag per point, it is unknown
 // and nothing is dropped for it.
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

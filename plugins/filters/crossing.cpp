@@ -3,7 +3,7 @@
 // θ(q) the angle between q's normal and p - q, θ(p) the angle between p's normal and q - p.
 // Parallel surfaces facing the same way sum to 0 (kept); normals facing each other across the
 // gap sum to about 2 (rejected).
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -7,7 +7,7 @@
 // pairs, and how far apart two orientations are does not grow with D.
 #include <cmath>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

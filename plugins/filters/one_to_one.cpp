@@ -15,7 +15,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -9,7 +9,7 @@
 #include <Eigen/SparseCore>
 #include <stdexcept>
 
-#include "mimic/registry.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -7,8 +7,8 @@
 // jaw offset by its error.
 #include <cmath>
 
-#include "mimic/align.hpp"
-#include "mimic/registry.hpp"
+#include "mimic/fit/align.hpp"
+#include "mimic/strategy/registry.hpp"
 
 namespace mimic {
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../helpers.hpp"
-#include "mimic/plugin.hpp"
+#include "mimic/strategy/plugin.hpp"
 
 using mimic::test::exists;
 using mimic::test::write_file;

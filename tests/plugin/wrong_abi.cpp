@@ -2,7 +2,7 @@
 // without calling its register function.
 #include <stdexcept>
 
-#include "mimic/plugin.hpp"
+#include "mimic/strategy/plugin.hpp"
 
 static void register_strategies(mimic::Registry&) { throw std::logic_error("the loader called a wrong-ABI plugin"); }
 

@@ -1,0 +1,29 @@
+#pragma once
+// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// This header (engine-private): the guard's and untangle's steps, as the scheduler runs them
+// on a broad phase it keeps.
+#include <utility>
+#include <vector>
+
+#include "mimic/fit/scheduler.hpp"
+#include "mimic/geometry/crossings.hpp"
+
+namespace mimic::fit_detail {
+
+
+// Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
+// triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
+// that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
+// vertices held back.
+Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree, const Points& rest, const Points& prev,
+                    const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
+                    bool check_flips, IterationReport& rep);
+
+
+// untangle, with `tree` a broad phase on F's triangles (refitted here), `allowed` F's own
+// crossing pairs, sorted, and `rings` rings around each crossing pair's corners moved with them.
+Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, const Points& to, int max_rounds,
+                     int* moved, int* crossing_left, const std::vector<std::pair<int, int>>& allowed, bool float32,
+                     int rings);
+
+}  // namespace mimic::fit_detail
