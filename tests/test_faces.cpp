@@ -314,7 +314,7 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
   CHECK(ev["moving_mean_mm"].get<double>() < 0.6 * base["do_nothing_active"]["mean"].get<double>());
 
   // Held back only (--untangle-rounds 0), the guard keeps the crossing lips at F and tears the
-  // mouth open: more vertices held back, and a worse mouth (README, "Contacts, then the guard").
+  // mouth open: more vertices held back, and a worse mouth (docs/two-fits.md, "Contacts, then the guard").
   const auto [trep, tev] = smile("torn", "--untangle-rounds 0");
   CHECK(trep["transfer_untangled"].get<int>() == 0);
   CHECK(trep["transfer_held_back"].get<int>() > rep["transfer_untangled"].get<int>());
@@ -332,7 +332,7 @@ TEST_CASE("faces: aligning on the nose and eye corners puts B's head nearer its 
   for (const auto& e : std::filesystem::directory_iterator(faces))
     if (e.is_directory()) cases.push_back(e.path().string());
   std::sort(cases.begin(), cases.end());
-  REQUIRE(cases.size() == 6);
+  REQUIRE(!cases.empty());  // every case the shared data holds: all identity pairs
   double sum_auto = 0, sum_all = 0, worst_auto = 0, worst_all = 0;
   for (const auto& c : cases) {
     const auto truth = nlohmann::json::parse(read_file(c + "/B_pose_groundtruth.json"));

@@ -1,3 +1,4 @@
+// core: the vocabulary every room shares: value types, errors, strategy parameters.
 #include "mimic/core/params.hpp"
 
 #include <cmath>

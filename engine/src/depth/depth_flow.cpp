@@ -1,3 +1,4 @@
+// depth: from a depth camera's images to targets, denoised, and the skin's motion between them.
 #include "mimic/depth/depth_flow.hpp"
 
 #include <Eigen/Dense>

@@ -1,3 +1,4 @@
+// eval: the measures of `mimic eval` and `mimic bench`, defined once.
 #include "mimic/eval/base_noise.hpp"
 
 #include <algorithm>

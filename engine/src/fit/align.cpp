@@ -1,3 +1,4 @@
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 #include "mimic/fit/align.hpp"
 
 #include <Eigen/Geometry>

@@ -1,4 +1,4 @@
-// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This file: the guard and untangle.
 #include "mimic/fit/guard.hpp"
 
@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "fit/guard_detail.hpp"
-#include "mimic/eval/metrics.hpp"
+#include "mimic/geometry/flips.hpp"
 
 namespace mimic {
 

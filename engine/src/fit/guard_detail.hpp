@@ -1,5 +1,5 @@
 #pragma once
-// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This header (engine-private): the guard's and untangle's steps, as the scheduler runs them
 // on a broad phase it keeps.
 #include <utility>

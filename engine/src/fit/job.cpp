@@ -1,3 +1,4 @@
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 #include "mimic/fit/job.hpp"
 
 #include <charconv>
@@ -10,7 +11,7 @@
 
 #include "mimic/core/error.hpp"
 #include "mimic/fit/guard.hpp"
-#include "io/report_json.hpp"
+#include "fit/report_json.hpp"
 
 namespace mimic {
 
@@ -35,30 +36,6 @@ std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& s
   return base.usable_ids();
 }
 
-PipelineSpec PipelineSpec::parse(const std::string& text) {
-  std::vector<std::string> parts;
-  size_t pos = 0;
-  while (true) {
-    const auto plus = text.find('+', pos);
-    parts.push_back(text.substr(pos, plus == std::string::npos ? std::string::npos : plus - pos));
-    if (plus == std::string::npos) break;
-    pos = plus + 1;
-  }
-  if (parts.size() < 2)
-    throw InputError("pipeline '" + text + "' needs at least a correspondence and a deformation: corr+[filter+...]+deform");
-  PipelineSpec p;
-  p.correspondence = StrategySpec::parse(parts.front());
-  p.deformation = StrategySpec::parse(parts.back());
-  p.filters.clear();
-  for (size_t i = 1; i + 1 < parts.size(); ++i) p.filters.push_back(StrategySpec::parse(parts[i]));
-  return p;
-}
-
-std::string PipelineSpec::str() const {
-  std::string s = correspondence.str();
-  for (const auto& f : filters) s += "+" + f.str();
-  return s + "+" + deformation.str();
-}
 
 void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
   const bool depth = extension(opt.target) == ".png";
@@ -87,7 +64,7 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
       if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
     }
   // On a denoised depth image the base points take its depth too: a detector's point, or the
-  // case's, is one pixel's depth with that pixel's noise (README, "Base points").
+  // case's, is one pixel's depth with that pixel's noise (docs/results.md, "Base points").
   if (depth && opt.depth.smooth > 0) onto_depth_surface(T, cam, base.target);
 }
 
@@ -221,16 +198,16 @@ Target neutral_surface(const Inputs& neutral) {
   return neutral.T.renormalised(40, neutral.alignment.transform.translation);
 }
 
-SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
+SkinSlide skin_slide(const JobOptions& opt, const FitLengths& lengths, const Inputs& neutral,
                      const Points& R0, const Target* surface) {
   if (!(opt.flow_spacing >= 0)) throw InputError("--flow-spacing must be 0 (off) or more");
   if (opt.flow_spacing == 0) return {};
   DepthFlowOptions fo;
-  fo.spacing = opt.flow_spacing * unit_edge(schedule, neutral.F, neutral.base);
+  fo.spacing = opt.flow_spacing * lengths.unit_edge;
   fo.prior = opt.flow_prior;
   fo.rounds = opt.flow_rounds;
   fo.max_samples = opt.flow_samples;
-  const double reach = resolve_radius(schedule, neutral.F, neutral.base);
+  const double reach = lengths.radius;
   if (surface) return SkinSlide(neutral.F, R0, *surface, reach, fo);
   // A denoised depth image has its planes' normals already (DepthOptions::smooth): on the
   // shared cases they slide as well as 40 neighbours' do, and cost nothing more.
@@ -238,23 +215,34 @@ SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, co
   return SkinSlide(neutral.F, R0, neutral_surface(neutral), reach, fo);
 }
 
+JobPlan make_plan(const Registry& registry, const JobOptions& opt) {
+  JobPlan plan;
+  plan.schedule = opt.schedule;
+  // With two fits, R0 and R1 are measurements of B and the result is their change put onto F,
+  // so the guard watches that result rather than the fits: a fit may touch itself where B's
+  // face does (a mouth corner) without that reaching R.
+  if (opt.has_neutral()) plan.schedule.guard = false;
+  plan.fit = std::make_unique<Scheduler>(make_pipeline(registry, opt.pipeline), plan.schedule);
+  if (opt.has_neutral()) {
+    plan.transfer = registry.transfer.create(opt.transfer);
+    plan.neutral_fit = std::make_unique<Scheduler>(make_pipeline(registry, opt.neutral_pipeline()), plan.schedule);
+  }
+  return plan;
+}
+
 JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs& in, const Inputs* neutral,
                   Observer* observer, const std::function<void(const char*)>& before_fit) {
   const auto t0 = Clock::now();
   if (opt.has_neutral() != (neutral != nullptr)) throw std::logic_error("run_job: neutral inputs mismatch");
-  // Build every strategy first: an unknown name or parameter fails before any work.
-  // With two fits, R0 and R1 are measurements of B and the result is their change put onto F,
-  // so the guard watches that result rather than the fits: a fit may touch itself where B's
-  // face does (a mouth corner) without that reaching R.
-  SchedulerOptions schedule = opt.schedule;
-  if (neutral) schedule.guard = false;
-  Scheduler fit(make_pipeline(registry, opt.pipeline), schedule);
-  std::unique_ptr<Transfer> transfer = neutral ? registry.transfer.create(opt.transfer) : nullptr;
+  // Every strategy is built first: an unknown name or parameter fails before any work.
+  JobPlan plan = make_plan(registry, opt);
+  const SchedulerOptions& schedule = plan.schedule;
+  Scheduler& fit = *plan.fit;
+  Transfer* transfer = plan.transfer.get();
   JobResult r;
   if (neutral) {
     if (before_fit) before_fit("neutral");
-    Scheduler fit0(make_pipeline(registry, opt.neutral_pipeline()), schedule);
-    r.neutral_fit = std::make_unique<TransferResult>(fit0.run(neutral->F, neutral->T, neutral->base, observer));
+    r.neutral_fit = std::make_unique<TransferResult>(plan.neutral_fit->run(neutral->F, neutral->T, neutral->base, observer));
     if (r.neutral_fit->cancelled) return r;
   }
   if (before_fit) before_fit("expression");
@@ -276,8 +264,8 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     r.positions = transfer->apply(in.F, r.neutral_fit->positions, r.fit.positions);
     if (!r.positions.allFinite()) throw std::runtime_error("transfer '" + opt.transfer.name + "' produced non-finite positions");
     // The fits see the motion across the skin; along it the depth still shows where B's
-    // neutral surface went (README, "Two fits").
-    const SkinSlide slide = skin_slide(opt, schedule, *neutral, r.neutral_fit->positions);
+    // neutral surface went (docs/two-fits.md).
+    const SkinSlide slide = skin_slide(opt, fit_lengths(schedule, neutral->F, neutral->base), *neutral, r.neutral_fit->positions);
     if (!slide.empty()) r.positions += slide.offsets(r.fit.positions, in.T);
     r.slide_nodes = slide.nodes();
     // Parts that touch in F and that the expression presses together move together first
@@ -296,16 +284,6 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
   return r;
 }
 
-Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec) {
-  Pipeline p;
-  p.correspondence = registry.correspondence.create(spec.correspondence);
-  for (const auto& f : spec.filters) {
-    p.filters.push_back(registry.filter.create(f));
-    p.filter_names.push_back(f.name);
-  }
-  p.deformation = registry.deformation.create(spec.deformation);
-  return p;
-}
 
 std::string format_ranges(const std::vector<int>& ids) {
   std::string s;
@@ -410,8 +388,9 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
   if (extension(opt.target) == ".png") j["inputs"]["depth_smooth_pixels"] = opt.depth.smooth;
   j["pipeline"] = opt.pipeline.str();
-  j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", resolve_radius(opt.schedule, in.F, in.base)},
-                   {"edge_unit", opt.schedule.edge_unit}, {"unit_edge", unit_edge(opt.schedule, in.F, in.base)},
+  const FitLengths lengths = fit_lengths(opt.schedule, in.F, in.base);
+  j["schedule"] = {{"iterations", opt.schedule.iterations}, {"radius", lengths.radius},
+                   {"edge_unit", opt.schedule.edge_unit}, {"unit_edge", lengths.unit_edge},
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
                    {"guard", opt.schedule.guard}, {"guard_once", opt.schedule.guard && opt.schedule.guard_once}};
   j["alignment"] = alignment_json(in.alignment);

@@ -1,4 +1,4 @@
-// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This file: the iteration scheduler.
 #include "mimic/fit/scheduler.hpp"
 
@@ -12,7 +12,8 @@
 
 #include "mimic/core/error.hpp"
 #include "fit/guard_detail.hpp"
-#include "mimic/eval/metrics.hpp"
+#include "mimic/fit/plan.hpp"
+#include "mimic/geometry/flips.hpp"
 #include "mimic/geometry/surface_distance.hpp"
 
 namespace mimic {
@@ -55,26 +56,6 @@ void check_shape(const Points& next, const Mesh& R, int k) {
 
 using namespace fit_detail;
 
-namespace {
-void check_edge_unit(const std::string& unit) {
-  if (unit != "face" && unit != "mesh") throw InputError("unknown edge unit '" + unit + "' (valid: face, mesh)");
-}
-}  // namespace
-
-double unit_edge(const SchedulerOptions& o, const Mesh& F, const BasePoints& base) {
-  check_edge_unit(o.edge_unit);
-  if (o.edge_unit == "mesh") return F.mean_edge_length();
-  // The ICT face model's mesh of 9.4k vertices: its 32 base points spread 13.0 of its mean edges.
-  constexpr double kEdgesPerSpread = 13.0;
-  const double e = base.ref_spread() / kEdgesPerSpread;
-  if (!(e > 0)) throw InputError("--edge-unit face: the base points on F do not spread (give --edge-unit mesh)");
-  return e;
-}
-
-double resolve_radius(const SchedulerOptions& o, const Mesh& F, const BasePoints& base) {
-  return o.radius > 0 ? o.radius : o.radius_edges * unit_edge(o, F, base);
-}
-
 double step_fraction(const std::string& rule, int k, int K) {
   const double t = static_cast<double>(k) / static_cast<double>(K);
   if (rule == "linear") return t;
@@ -96,11 +77,8 @@ Scheduler::Scheduler(Pipeline pipeline, SchedulerOptions options)
 TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& base, Observer* observer,
                               const Points* start, const std::vector<double>* heights) {
   const int K = options_.iterations;
-  const double D = resolve_radius(options_, F, base);
-  const double edge_ratio = F.mean_edge_length() / unit_edge(options_, F, base);
-  if (!(D > 0)) throw InputError("the search radius must be positive (got " + std::to_string(D) + ")");
-  if (!(edge_ratio > 0) || !std::isfinite(edge_ratio))
-    throw InputError("F's mean edge is " + std::to_string(F.mean_edge_length()) + ": the mesh has no extent");
+  const FitLengths lengths = fit_lengths(options_, F, base);
+  const double D = lengths.radius, edge_ratio = lengths.edge_ratio;
   if (start && (start->rows() != F.n_vertices() || !start->allFinite()))
     throw std::logic_error("Scheduler::run: the start shape must be finite and have F's vertex count");
   if (heights && static_cast<int>(heights->size()) != F.n_vertices())

@@ -1,3 +1,4 @@
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 #include "mimic/geometry/surface_distance.hpp"
 
 #include <cmath>

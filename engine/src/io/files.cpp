@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: what every reader shares.
+// io: reading and writing files, one file per format.
+// This file: what every reader shares.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include "mimic/io/mesh_file.hpp"

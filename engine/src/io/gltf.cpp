@@ -1,3 +1,4 @@
+// io: reading and writing files, one file per format.
 #include "mimic/io/gltf.hpp"
 
 #include <tiny_gltf.h>

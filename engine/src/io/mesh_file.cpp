@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: meshes, clouds and point sets, whatever their format.
+// io: reading and writing files, one file per format.
+// This file: meshes, clouds and point sets, whatever their format.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include "mimic/io/mesh_file.hpp"

@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: OBJ, read in one pass.
+// io: reading and writing files, one file per format.
+// This file: OBJ, read in one pass.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/ImporterT.hh>
 

@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: the OFF header and data checked as OpenMesh's reader will read them.
+// io: reading and writing files, one file per format.
+// This file: the OFF header and data checked as OpenMesh's reader will read them.
 #include "mimic/io/mesh_file.hpp"
 
 #include <algorithm>

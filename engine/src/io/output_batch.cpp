@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: the all-or-nothing output batch.
+// io: reading and writing files, one file per format.
+// This file: the all-or-nothing output batch.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include "mimic/io/output_batch.hpp"

@@ -1,4 +1,5 @@
-// io: reading and writing files, one file per format. This file: PLY, its header checked as OpenMesh's reader will read it, and PLY clouds.
+// io: reading and writing files, one file per format.
+// This file: PLY, its header checked as OpenMesh's reader will read it, and PLY clouds.
 #include "mimic/io/mesh_file.hpp"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-// io: reading and writing files, one file per format. This header: what the readers share
+// io: reading and writing files, one file per format.
 // (engine-private).
 #include <istream>
 #include <string>

@@ -1,3 +1,4 @@
+// strategy: the strategy families' interfaces, their registries, and plugins from outside.
 // Loading plugin libraries (dlopen) and MIMIC_PLUGIN_PATH. See mimic/plugin.hpp.
 #include <dlfcn.h>
 

@@ -19,7 +19,7 @@
 #include "mimic/io/output_batch.hpp"
 #include "mimic/eval/metrics.hpp"
 #include "mimic/geometry/point_index.hpp"
-#include "io/report_json.hpp"
+#include "fit/report_json.hpp"
 
 namespace mimic {
 
@@ -208,10 +208,11 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
-  s.heights = heights_above(s.R0, s.neutral.T, resolve_radius(sched, F, s.neutral.base));
+  const FitLengths lengths = fit_lengths(sched, F, s.neutral.base);  // R0's fit, on F
+  s.heights = heights_above(s.R0, s.neutral.T, lengths.radius);
   s.surface = neutral_surface(s.neutral);
   s.transfer->precompute(F);
-  s.slide = skin_slide(opt_.job, sched, s.neutral, s.R0, &s.surface);
+  s.slide = skin_slide(opt_.job, lengths, s.neutral, s.R0, &s.surface);
   if (!s.slide.empty()) s.flow_taps = low_pass_taps(opt_.flow_cutoff, opt_.fps);
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();

@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mimic/video/sequence.hpp"
-#include "io/report_json.hpp"
+#include "fit/report_json.hpp"
 
 namespace mimic {
 

@@ -1,4 +1,5 @@
 #pragma once
+// core: the vocabulary every room shares: value types, errors, strategy parameters.
 // Errors that reach the user. InputError means "your input or usage is wrong" (exit 2);
 // anything else escaping to main is an internal failure (exit 1).
 #include <stdexcept>

@@ -1,4 +1,5 @@
 #pragma once
+// core: the vocabulary every room shares: value types, errors, strategy parameters.
 // Typed, documented strategy parameters, parsed from specs like "laplacian:weight=10,stay=0.01".
 #include <map>
 #include <string>

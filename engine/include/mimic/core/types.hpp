@@ -1,4 +1,5 @@
 #pragma once
+// core: the vocabulary every room shares: value types, errors, strategy parameters.
 // Basic value types shared by the engine and every plugin.
 #include <Eigen/Dense>
 #include <vector>

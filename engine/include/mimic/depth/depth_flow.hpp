@@ -1,4 +1,5 @@
 #pragma once
+// depth: from a depth camera's images to targets, denoised, and the skin's motion between them.
 // B's skin motion from the neutral view to a frame, at a coarse scale, from the depth alone.
 // A fit of A's mesh by closest point and point-to-plane sees only the motion across the skin;
 // along it, what a frame shows of a brow raise or a jaw that opens comes from the base points,

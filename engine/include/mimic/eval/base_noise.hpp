@@ -1,4 +1,5 @@
 #pragma once
+// eval: the measures of `mimic eval` and `mimic bench`, defined once.
 // Base points as a landmark detector gives them: a pixel in the target's depth image, off by a
 // few pixels, then looked up in the image (read_view does, for pixel base points). The shared
 // cases' base points are within about 1 mm of the truth; a real detector is several mm off.

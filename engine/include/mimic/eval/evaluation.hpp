@@ -1,4 +1,5 @@
 #pragma once
+// eval: the measures of `mimic eval` and `mimic bench`, defined once.
 // What `mimic eval` and `mimic bench` report for one result R against a ground truth G.
 #include <limits>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// eval: the measures of `mimic eval` and `mimic bench`, defined once. This header: the error
+// eval: the measures of `mimic eval` and `mimic bench`, defined once.
 // statistics, flips and topology checks (DESIGN.md, "How results are judged").
 //
 // Position sets are #V by 3 `Points` of one topology: row i is vertex i of every mesh compared.
@@ -14,6 +14,7 @@
 
 #include "mimic/geometry/mesh.hpp"
 #include "mimic/core/types.hpp"
+#include "mimic/geometry/flips.hpp"  // a surface measure, also the guard's
 
 namespace mimic {
 
@@ -61,25 +62,6 @@ inline ErrorStats shape_error_stats(const Points& R, const Points& G, const std:
 // Ids, ascending, of the vertices with |G_i - F_i| > threshold (world units; 0.001 for 1 mm on
 // the face data): the vertices the expression moves.
 std::vector<int> moving_vertices(const Points& F, const Points& G, double threshold);
-
-// ---- surface health ----------------------------------------------------------------------
-
-struct FlipOptions {
-  // A triangle of R whose height is at most this fraction of its longest edge has collapsed
-  // (to a segment or a point) and lost its orientation: it counts as flipped. Numerically
-  // collinear only, far below any sliver a deformation leaves intact.
-  double collapse_ratio = 1e-12;
-};
-
-// Ids, ascending, of the triangles whose normal in R turned by more than 90 degrees from F
-// (dot of the face normals < 0), plus those collapsed in R (see FlipOptions). A triangle already
-// collapsed in F has no orientation to lose and never counts. F and R: #V by 3 positions.
-std::vector<int> flipped_triangles(const Triangles& faces, const Points& F, const Points& R,
-                                   const FlipOptions& options = {});
-inline int count_flipped_triangles(const Triangles& faces, const Points& F, const Points& R,
-                                   const FlipOptions& options = {}) {
-  return static_cast<int>(flipped_triangles(faces, F, R, options).size());
-}
 
 // ---- inputs ------------------------------------------------------------------------------
 

@@ -1,4 +1,5 @@
 #pragma once
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // Bringing T into F's frame from the base points.
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This header: the guard and untangle on their own. Positions: #V by 3, F's topology.
 #include <utility>
 #include <vector>

@@ -1,4 +1,5 @@
 #pragma once
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // One transfer from files to files: load F, T and the base points, align T to F, run the
 // scheduler, write R and its companions. The CLI's `transfer` and `bench` both run through here.
 #include <functional>
@@ -13,18 +14,10 @@
 #include "mimic/io/mesh_file.hpp"
 #include "mimic/io/output_batch.hpp"
 #include "mimic/strategy/registry.hpp"
+#include "mimic/fit/plan.hpp"
 #include "mimic/fit/scheduler.hpp"
 
 namespace mimic {
-
-// "corr+filter+...+deform", each part a strategy spec ("laplacian:weight=10").
-struct PipelineSpec {
-  StrategySpec correspondence{"ratio", {}};
-  std::vector<StrategySpec> filters{StrategySpec{"crossing", {}}};
-  StrategySpec deformation{"laplacian", {}};
-  static PipelineSpec parse(const std::string& text);  // at least "corr+deform"
-  std::string str() const;
-};
 
 // Base points on the parts of a face that expressions leave in place: the nose and the eye
 // corners (the canthi sit on bone), by name.
@@ -66,7 +59,7 @@ struct JobOptions {
   bool track = true;  // the expression fit deforms R0, its start and rest shape (else F)
   int neutral_icp = 30;  // rounds of ICP aligning the expression view onto the neutral (0: base points only)
   // Rounds of untangle on the transferred result before the guard holds back, toward F, what
-  // still crosses (0: hold back only, which tears touching lips apart; README "Contacts").
+  // still crosses (0: hold back only, which tears touching lips apart; docs/two-fits.md, "Contacts, then the guard").
   int untangle_rounds = 100;
   // With a neutral target, the skin's slide along itself from B's two views (SkinSlide), added
   // to the transfer: nodes `flow_spacing` edges of schedule.edge_unit apart (0: off), each
@@ -74,7 +67,7 @@ struct JobOptions {
   // point-to-plane rounds. Nodes 4 edges apart (about 13 mm on a face) see a patch some 5 cm
   // across, the size of the chin or a brow; a weak prior lets the depth decide wherever the
   // patch is curved at all. A fit sees only the motion across the skin: along it, a brow that
-  // rises or a jaw that drops under its skin come from the base points alone (README, "Two fits").
+  // rises or a jaw that drops under its skin come from the base points alone (docs/two-fits.md).
   double flow_spacing = 4;
   double flow_prior = 0.002;
   int flow_rounds = 30;
@@ -110,7 +103,6 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base);
 // expression changes only in part. (Aligning each view to A alone cannot tell expression from
 // identity.) The result maps the expression view into F's frame through the neutral one.
 void align_to_neutral(Inputs& expression, const Inputs& neutral, const JobOptions& opt);
-Pipeline make_pipeline(const Registry& registry, const PipelineSpec& spec);
 
 struct JobResult {
   TransferResult fit;                          // F fitted to T: R1
@@ -128,12 +120,23 @@ struct JobResult {
 Target neutral_surface(const Inputs& neutral);
 
 // The skin's slide of `opt` (flow_spacing, flow_prior, flow_rounds; empty with flow_spacing 0)
-// over R0, the neutral fit of `neutral` (its F and base points), with D and the edge unit of
-// `schedule`. `surface`: neutral's neutral_surface where the caller has it; made here (only
+// over R0, the neutral fit of `neutral` (its F and base points), at the unit edge and D of that
+// fit (`lengths`). `surface`: neutral's neutral_surface where the caller has it; made here (only
 // when the slide is on, and only if the neutral view is not a denoised depth image, whose own
 // normals then serve) where it is null.
-SkinSlide skin_slide(const JobOptions& opt, const SchedulerOptions& schedule, const Inputs& neutral,
+SkinSlide skin_slide(const JobOptions& opt, const FitLengths& lengths, const Inputs& neutral,
                      const Points& R0, const Target* surface = nullptr);
+
+// A job's options resolved once, before any file is read: its fits' strategies built (an
+// unknown name or parameter fails here) and the schedule they run. What the options count in
+// edges is resolved per fit, once its surface is known (fit_lengths).
+struct JobPlan {
+  SchedulerOptions schedule;               // the fits'; with two fits without the guard, which watches R
+  std::unique_ptr<Scheduler> fit;          // onto T: R1
+  std::unique_ptr<Scheduler> neutral_fit;  // onto the neutral view: R0 (two fits only)
+  std::unique_ptr<Transfer> transfer;      // R0 -> R1 onto F (two fits only)
+};
+JobPlan make_plan(const Registry& registry, const JobOptions& opt);
 
 // Runs the fit(s) and the transfer. `neutral` is needed exactly when opt.has_neutral().
 // `before_fit` (optional) is told "neutral" or "expression" before each fit starts.

@@ -1,5 +1,5 @@
 #pragma once
-// fit: one expression fitted onto F: base points, alignment, the plan, scheduler, guard and untangle.
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This header: the iteration scheduler, K rounds of correspondence -> filters -> deformation.
 #include <limits>
 #include <memory>
@@ -13,14 +13,14 @@ namespace mimic {
 
 struct SchedulerOptions {
   int iterations = 6;         // K
-  double radius = 0.0;        // D, world units; <= 0 means radius_edges * unit_edge(...)
+  double radius = 0.0;        // D, world units; <= 0 means radius_edges unit edges (fit_lengths)
   double radius_edges = 1.5;  // D in edges of `edge_unit`, used when radius <= 0
   // The edge that D and the deformation's weights are counted in. "face": a face mesh's nominal
   // edge, 1/13 of the spread of F's base points (BasePoints::ref_spread; the ICT face's 9.4k-vertex
   // mesh has that mean edge), whatever F's density. A denser mesh of the same face then searches
   // as far and weighs its terms alike (IterationContext::edge_ratio), and so fits alike: counted in
   // F's own edges, a fit at 16 times the vertices searched a quarter as far and its Laplacian held
-  // 256 times less against the data (README, "Speed"). "mesh": F's own mean edge, as the slides
+  // 256 times less against the data (docs/speed.md). "mesh": F's own mean edge, as the slides
   // have it, and for a shape that is not a face. The face presets (default, two-fits, video)
   // count in "face".
   std::string edge_unit = "mesh";
@@ -38,7 +38,7 @@ struct SchedulerOptions {
   // cross and touch in F move together (untangle), and the guard then holds back, toward F,
   // what still crosses (crossings only, no flips). Held back at every step, a crossing region
   // stays behind for the whole fit, and its rings with it: on every shared case that fitted
-  // the face's shape worse than no guard at all (README, "A face from a depth image").
+  // the face's shape worse than no guard at all (docs/results.md, "A face from a depth image").
   bool guard_once = false;
   // Where a pair pulls its vertex p: "point", to the target point q (the slides); "plane", to
   // the foot of p on q's tangent plane (point-to-plane), which does not slide p along the surface.
@@ -141,11 +141,6 @@ class Scheduler {
   std::unique_ptr<TriangleTree> tree_;        // the guard's broad phase, on F's triangles
 };
 
-// The edge D and the weights are counted in under `o.edge_unit` (world units): F's mean edge, or
-// 1/13 of the spread of `base`'s reference side; throws InputError on an unknown unit.
-double unit_edge(const SchedulerOptions& o, const Mesh& F, const BasePoints& base);
-// The radius the scheduler will use for F under `o` (world units).
-double resolve_radius(const SchedulerOptions& o, const Mesh& F, const BasePoints& base);
 // Step fraction at iteration k of K for the rule `rule`; throws InputError on an unknown rule.
 double step_fraction(const std::string& rule, int k, int K);
 

@@ -1,4 +1,5 @@
 #pragma once
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 // The base points: L pairs (r'_l on the reference, r_l on the target), matched by order.
 #include <string>
 #include <vector>

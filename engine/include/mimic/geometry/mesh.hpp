@@ -1,4 +1,5 @@
 #pragma once
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 // The mesh facade: one OpenMesh triangle mesh (double precision) plus the named per-vertex
 // properties that several components must see. Strategies keep their own scratch elsewhere.
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>

@@ -1,4 +1,5 @@
 #pragma once
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 // Exact kd-tree queries over a fixed set of 3D points (FLANN underneath; its headers stay in
 // point_index.cpp). Radii and distances are plain world units: FLANN's squared radius is
 // handled inside, in one place. Queries are const and safe to run from several threads.

@@ -1,4 +1,5 @@
 #pragma once
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 // Distance from points to a triangle surface: nearest vertices by kd-tree, then exact
 // point-triangle distance over their one-rings. Exact wherever the closest surface point lies
 // in a triangle touching one of the `candidates` nearest vertices (the usual case on meshes of

@@ -1,4 +1,5 @@
 #pragma once
+// geometry: the mesh facade, point index, target, base points, surface distance and crossings.
 // The target T: n points q_j with unit normals, in the reference mesh's frame once aligned.
 #include <memory>
 #include <mutex>

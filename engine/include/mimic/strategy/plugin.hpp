@@ -1,4 +1,5 @@
 #pragma once
+// strategy: the strategy families' interfaces, their registries, and plugins from outside.
 // Plugins from outside: a shared library that adds strategies to mimic's registries at run time.
 //
 // A plugin exports one C entry point, `mimic_plugin_info`, returning a pointer to a static

@@ -1,4 +1,5 @@
 #pragma once
+// strategy: the strategy families' interfaces, their registries, and plugins from outside.
 // Strategy registries: a stable name -> summary, documented parameters and a factory.
 // Built-in strategies are registered explicitly by mimic::register_builtin_plugins (no static
 // self-registration, which silently loses plugins in static links).

@@ -1,4 +1,5 @@
 #pragma once
+// strategy: the strategy families' interfaces, their registries, and plugins from outside.
 // The three strategy families. A strategy takes a const mesh and an iteration context and
 // returns plain data; it keeps its own scratch in members. See plugins/ for one file each.
 #include <memory>

@@ -1,4 +1,5 @@
 #pragma once
+// video: a performance, frame by frame: the sequence tracker, its filters and its frames.
 // Depth videos: B performs in front of a depth camera, and A's mesh performs the same, frame
 // by frame. What does not change is computed once (F's factorisations, the neutral fit R0, the
 // neutral view's kd-tree); each frame's head pose starts from its own base points, its fit
@@ -22,7 +23,7 @@ namespace mimic {
 // the price is m frames of look-ahead.
 std::vector<double> low_pass_taps(double cutoff_hz, double fps);
 
-// The default pipeline of every fit of a video: two fits' settings (README, "Two fits"), with
+// The default pipeline of every fit of a video: two fits' settings (docs/two-fits.md), with
 // laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
 // unpaired vertices are then held where that put them. Of the last frame's fit only the shape
 // of the base points' patches carries over, so nothing drifts over a video, and one
@@ -33,7 +34,7 @@ inline constexpr const char* kSequencePipeline =
 // The default transfer of a video: `displacement` low-passed over 10 mean edges rather than a
 // still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
 // measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
-// less jitter with both (README, "A performance"). The low-pass also blurs the expression
+// less jitter with both (docs/video.md). The low-pass also blurs the expression
 // itself (the shared video's truth through it: 0.45 mm off at 6 edges, 0.81 at 10). The depth
 // flow's slide does not go through it (SequenceOptions::flow_spacing).
 inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
@@ -46,7 +47,7 @@ struct SequenceOptions {
   SequenceOptions() {
     job.pipeline = PipelineSpec::parse(kSequencePipeline);
     job.transfer = StrategySpec::parse(kSequenceTransfer);
-    job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (README, "Two fits")
+    job.schedule.pull = "plane";  // the depth corrects the shape without sliding it (docs/two-fits.md)
     // Every frame and the neutral view denoised by a plane over 7 x 7 pixels (DepthOptions::
     // smooth): a depth camera's noise, fresh in every frame, otherwise makes the pixel grid's
     // normals point almost anywhere.
@@ -73,7 +74,7 @@ struct SequenceOptions {
   // frame's alone. Not used with a separate neutral image.
   double rest_seconds = 1.0;
   // The flow's slide (job.flow_spacing, job.flow_prior, job.flow_rounds) is its own stream of
-  // offsets (README, "A performance"): low-passed over its node spacing, and over time at
+  // offsets (docs/video.md): low-passed over its node spacing, and over time at
   // `flow_cutoff` Hz, zero-phase like the fit's: each node sees a few hundred of the frame's
   // noisy points, and in a direction where its patch is nearly flat the depth noise comes
   // through amplified, fresh in every frame. On the denoised depth (job.depth.smooth) it needs

@@ -1,4 +1,5 @@
 #pragma once
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // JSON pieces the engine's reports share (engine-private: nlohmann stays out of the public headers).
 #include <nlohmann/json.hpp>
 
