@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "builtin.hpp"
 #include "mimic/geometry/base_points.hpp"
@@ -73,10 +75,24 @@ inline SmallCase small_case(double offset = 0.0) {
   return c;
 }
 
+// A fresh folder under the system temp folder, removed with everything in it when the test
+// program exits (a run made 74 of them, and left them all behind).
 inline std::string temp_dir() {
-  char tmpl[] = "/tmp/mimic-test-XXXXXX";
-  const char* d = mkdtemp(tmpl);
-  return d ? d : "/tmp";
+  struct Made {
+    std::vector<std::string> dirs;
+    ~Made() {
+      std::error_code ec;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Made made;
+  const std::string base = (std::filesystem::temp_directory_path() / "mimic-test-XXXXXX").string();
+  std::vector<char> tmpl(base.begin(), base.end());
+  tmpl.push_back('\0');
+  const char* d = mkdtemp(tmpl.data());
+  if (!d) FAIL("cannot make a folder at " << base);
+  made.dirs.push_back(d);
+  return d;
 }
 
 inline void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
