@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "mimic/io/mesh_file.hpp"
 #include "mimic/io/output_batch.hpp"
 #include "mimic/fit/job.hpp"
+#include "mimic/video/frames.hpp"
 
 namespace mimic::fuzz {
 
@@ -120,6 +122,23 @@ inline void spec(const uint8_t* data, size_t size) {
     registry.deformation.create(p.deformation);
   });
   refused_or_read([&] { registry.transfer.create(StrategySpec::parse(text)); });
+}
+
+// Frame patterns (--frames, --base-target of a sequence, view --truth): parsed, and when they
+// parse, each frame's file name must match the pattern again as the same number; a mismatch
+// aborts, which libFuzzer reports as a finding.
+inline void frame_pattern(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  refused_or_read([&] {
+    const auto p = parse_frame_pattern(text);
+    if (!p) return;
+    for (long k : {0L, 7L, 42L, 99999L, 123456789L}) {
+      const std::string name = p->name(k);
+      const std::string leaf = name.substr(name.rfind('/') == std::string::npos ? 0 : name.rfind('/') + 1);
+      long back = -1;
+      if (name.rfind(p->folder, 0) != 0 || !p->match(leaf, back) || back != k) std::abort();
+    }
+  });
 }
 
 }  // namespace mimic::fuzz

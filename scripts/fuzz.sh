@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(mesh cloud depth camera base_points spec)
+[ ${#targets[@]} -gt 0 ] || targets=(mesh cloud depth camera base_points spec frame_pattern)
 build=${FUZZ_BUILD:-build-fuzz}
 seed=${FUZZ_SEED:-1}
 bash scripts/deps.sh

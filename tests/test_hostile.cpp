@@ -576,7 +576,8 @@ TEST_CASE("hostile: every fuzz seed and kept finding replays without a failure")
   using Target = void (*)(const uint8_t*, size_t);
   const std::vector<std::pair<std::string, Target>> targets = {
       {"mesh", mimic::fuzz::mesh},   {"cloud", mimic::fuzz::cloud},         {"depth", mimic::fuzz::depth},
-      {"camera", mimic::fuzz::camera}, {"base_points", mimic::fuzz::base_points}, {"spec", mimic::fuzz::spec}};
+      {"camera", mimic::fuzz::camera}, {"base_points", mimic::fuzz::base_points}, {"spec", mimic::fuzz::spec},
+      {"frame_pattern", mimic::fuzz::frame_pattern}};
   int replayed = 0;
   for (const auto& [name, run] : targets)
     for (const char* root : {"/fuzz/corpus/", "/tests/regress/"}) {

@@ -474,6 +474,48 @@ TEST_CASE("sequence: bad input gives one message naming the file, exit 2, and wr
   }
 }
 
+TEST_CASE("frames: a pattern's only expansion is its file name's %d or %0Nd, done without printf") {
+  auto parsed = [](const std::string& text) {
+    const auto p = parse_frame_pattern(text);
+    REQUIRE(p.has_value());
+    return *p;
+  };
+  FramePattern p = parsed("take%s/My%20take/frame_%04d.png");
+  CHECK(p.folder == "take%s/My%20take");
+  CHECK(p.head == "frame_");
+  CHECK(p.tail == ".png");
+  CHECK(p.width == 4);
+  CHECK(p.name(7) == "take%s/My%20take/frame_0007.png");
+  CHECK(p.name(123456) == "take%s/My%20take/frame_123456.png");
+  long k = -1;
+  CHECK(p.match("frame_0042.png", k));
+  CHECK(k == 42);
+  CHECK_FALSE(p.match("frame_042.png", k));  // another width
+  CHECK_FALSE(p.match("frame_00x2.png", k));
+  CHECK_FALSE(p.match("frame_.png", k));
+  p = parsed("/d/%d.txt");
+  CHECK(p.name(12) == "/d/12.txt");
+  CHECK(parsed("f_%d").name(0) == "f_0");
+  CHECK(parsed("/%03d.png").name(5) == "/005.png");
+  CHECK_FALSE(parse_frame_pattern("take%s/frames.lst").has_value());  // no '%' in the file name: a file
+  CHECK_FALSE(parse_frame_pattern("plain.txt").has_value());
+  for (const char* bad : {"f_%s_d.png", "f_%%d.png", "f_%d_%d.png", "f_%4d.png", "f_%00d.png", "f_%0d.png", "f_%",
+                          "f_%ld.png", "d/%n.png", "%s%s%s%s"}) {
+    CAPTURE(bad);
+    const std::string m = test::input_error_of([&] { parse_frame_pattern(bad); });
+    CHECK(m.rfind(std::string(bad) + ": the file name", 0) == 0);
+  }
+  // Through list_frames: a folder whose name holds '%' is found as written.
+  const std::string dir = test::temp_dir();
+  fs::create_directories(dir + "/take%s");
+  for (int i = 3; i < 5; ++i) test::write_file(dir + "/take%s/frame_000" + std::to_string(i) + ".png", "");
+  CHECK(list_frames(dir + "/take%s/frame_%04d.png", ".png") ==
+        std::vector<std::string>{dir + "/take%s/frame_0003.png", dir + "/take%s/frame_0004.png"});
+  // A file whose name holds '%' and exists is that file (here a list of frames).
+  test::write_file(dir + "/list%s.txt", "take%s/frame_0003.png\n");
+  CHECK(list_frames(dir + "/list%s.txt", ".png") == std::vector<std::string>{dir + "/take%s/frame_0003.png"});
+}
+
 TEST_CASE("sequence: list_frames expands a pattern, a folder sorted by name, and a list file") {
   const std::string dir = test::temp_dir();
   auto touch = [](const std::string& path) {

@@ -166,6 +166,36 @@ TEST_CASE("view: bad input gives one message naming the file, and writes nothing
   }
 }
 
+TEST_CASE("view: --truth's pattern: its folder is taken as written, and only the file name's %0Nd is expanded") {
+  const std::string dir = test::temp_dir();
+  const Mesh F = test::grid(5, 5, 0.01);
+  {
+    GlbAnimationWriter glb(dir + "/A.glb", F, 10.0);
+    OutputBatch b;
+    for (int k = 0; k < 3; ++k) {
+      glb.add_frame(F.positions());
+      for (const char* folder : {"/take%s", "/My%20take"}) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%04d.obj", k);
+        b.mesh(dir + folder + name, F, F.positions());
+      }
+    }
+    glb.write(b);
+    b.commit();
+  }
+  for (const char* pattern : {"/take%s/frame_%04d.obj", "/My%20take/frame_%04d.obj"}) {
+    const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + dir + pattern + "' -o " + dir + "/v.html");
+    CAPTURE(r.out);
+    CHECK(r.code == 0);
+    CHECK(test::contains(r.out, "3 frames, with the truth"));
+  }
+  // A '%' in a file name that is not its one %0Nd: refused, naming it (printf read memory here).
+  const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + dir + "/f_%s_d.obj' -o " + dir + "/v2.html");
+  CHECK(r.code == 2);
+  CHECK(test::contains(r.out, dir + "/f_%s_d.obj: the file name 'f_%s_d.obj' has a '%' that is not %d or %0Nd"));
+  CHECK(!fs::exists(dir + "/v2.html"));
+}
+
 TEST_CASE("picture: -o x.png writes the same picture as the SVG, as a PNG at twice its size") {
   const std::string dir = test::temp_dir();
   const Mesh F = test::grid(20, 20, 0.01);
