@@ -487,20 +487,40 @@ TEST_CASE("bad input: base points that are missing, empty, garbage, coincide, li
   // The file's text, the option that reads it, and the message after the file's name.
   const std::vector<std::array<std::string, 3>> rows = {
       {"# only a comment\n", "--base-target", "no base points in the file"},
-      {"hello world\n", "--base-target", "base point 0: expected 'i name vertex visible x y z' or 'x y z'"},
-      {"1 2 3\n1 2 zz\n1 2 4\n5 6 7\n", "--base-target", "base point 1: 'zz' is not a number"},
+      {"hello world\n", "--base-target", "line 1: base point 0: expected 'i name vertex visible x y z' or 'x y z'"},
+      {"1 2 3\n1 2 zz\n1 2 4\n5 6 7\n", "--base-target", "line 2: base point 1: 'zz' is not a number"},
       {"11\n11\n81\n88\n", "--base-ref", "base points 0 and 1 are at the same place on the reference (vertex 11)"},
       {"1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n1.1 1 0.945\n", "--base-target", "the usable base points all coincide"},
       {"1 1 0\n2 2 0\n3 3 0\n4 4 0\n", "--base-target", "the usable base points are collinear"},
       // On the reference as points, not vertex ids.
       {"1 1 0\n2 2 1\n3 3 2\n4 4 3\n", "--base-ref", "the usable base points are collinear"},
-      {"11\n18\n81\n100\n", "--base-ref", "base point 3: vertex id 100 is not a vertex of the reference (it has 100)"},
-      {"11\n18\n81\n-1\n", "--base-ref", "base point 3: vertex id -1 is not a vertex of the reference"},
+      {"11\n18\n81\n100\n", "--base-ref", "line 4: base point 3: vertex id 100 is not a vertex of the reference (it has 100)"},
+      {"11\n18\n81\n-1\n", "--base-ref", "line 4: base point 3: vertex id -1 is not a vertex of the reference"},
   };
   for (const auto& [text, option, message] : rows) {
     write_file(b, text);
     expect_error(c.args(option + " " + b), b + ": " + message, c.out);
   }
+  // A word where a number belongs is refused, not read around: "seven" once made this line a
+  // base point at vertex 12. Named by file and line, comments counted.
+  const std::string named = "# i name vertex x y z\n0 a 11 0 0 0\nseven nose 12 0 0 0\n2 b 81 0 0 0\n3 c 88 0 0 0\n";
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {named, "line 3: base point 1: 'seven' is not a whole number, and the line's first word, i, is one"},
+           {"0 a 11 0 0 0\n1 nose 12.5 0 0 0\n", "line 2: base point 1: '12.5' is not a whole number"},
+           {"0 a 11 0 0 0\n1 nose 12 x y z\n", "line 2: base point 1: 'x' is not a number"}}) {
+    write_file(b, text);
+    expect_error(c.args("--base-ref " + b), b + ": " + message, c.out);
+  }
+  write_file(b, "0 a 11 1 0 0 0\n1 nose twelve 1 0 0 0\n");
+  expect_error(c.args("--base-target " + b), b + ": line 2: base point 1: 'twelve' is not a whole number", c.out);
+  // Swapped files: each names the layout it found and asks whether they are swapped.
+  write_file(b, "0 a 11 1 0 0 0\n1 b 18 1 1 0 0\n2 c 81 1 0 1 0\n3 d 88 1 1 1 0\n");
+  const std::string f6 = c.dir + "/ref6.txt";
+  write_file(f6, "0 a 11 0 0 0\n1 b 18 0 0 0\n2 c 81 0 0 0\n3 d 88 0 0 0\n");
+  expect_error(c.args("--base-ref " + b), "its 7 words are a target's base point ('i name vertex visible x y z'): are "
+                                          "--base-ref and --base-target swapped?", c.out);
+  expect_error(c.args("--base-target " + f6), "its 6 words are a reference's base point ('i name vertex x y z'): are "
+                                              "--base-ref and --base-target swapped?", c.out);
   // Two target base points at one place are accepted: quantised depth does that (base_points.cpp).
   write_file(b, "1.1 1 0.945\n1.1 1 0.945\n1.1 8 0.945\n8.1 8 0.945\n");
   CHECK(mimic::test::run_mimic(c.args("--base-target " + b)).code == 0);

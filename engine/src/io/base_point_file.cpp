@@ -24,32 +24,52 @@ using io_detail::require_file;
 
 namespace {
 
-std::vector<std::vector<std::string>> read_rows(const std::string& path) {
+// A base point's line: its words, and where it is in the file (1-based, comments counted).
+struct Row {
+  int line = 0;
+  std::vector<std::string> words;
+  size_t size() const { return words.size(); }
+  const std::string& operator[](size_t i) const { return words[i]; }
+};
+
+std::vector<Row> read_rows(const std::string& path) {
   require_file(path);
   std::ifstream in(path);
-  std::vector<std::vector<std::string>> rows;
+  std::vector<Row> rows;
   std::string line;
-  while (std::getline(in, line)) {
+  for (int n = 1; std::getline(in, line); ++n) {
     if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
     std::istringstream ls(line);
-    std::vector<std::string> tok;
+    Row row{n, {}};
     std::string t;
-    while (ls >> t) tok.push_back(t);
-    if (tok.empty()) continue;
+    while (ls >> t) row.words.push_back(t);
+    if (row.words.empty()) continue;
     if (static_cast<long>(rows.size()) >= kMaxBasePoints)
       input_error(path, "more than " + std::to_string(kMaxBasePoints) + " base points; mimic reads at most that many");
-    rows.push_back(tok);
+    rows.push_back(std::move(row));
   }
   if (rows.empty()) input_error(path, "no base points in the file");
   return rows;
 }
 
-double number(const std::string& path, size_t row, const std::string& s) {
+// "line 4: base point 2": where a message about row `l` points.
+std::string where(const std::vector<Row>& rows, size_t l) {
+  return "line " + std::to_string(rows[l].line) + ": base point " + std::to_string(l);
+}
+
+double number(const std::string& path, const std::vector<Row>& rows, size_t l, const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0')
-    input_error(path, "base point " + std::to_string(row) + ": '" + s + "' is not a number");
+  if (s.empty() || *end != '\0') input_error(path, where(rows, l) + ": '" + s + "' is not a number");
   return v;
+}
+
+// A word that must be a whole number (a base point's index i, a vertex id): `what` says which.
+void whole(const std::string& path, const std::vector<Row>& rows, size_t l, const std::string& s, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v) || v != std::floor(v))
+    input_error(path, where(rows, l) + ": '" + s + "' is not a whole number, and the line's " + what + " is one");
 }
 
 }  // namespace
@@ -66,23 +86,34 @@ void read_reference_base(const std::string& path, const Mesh& F, BasePoints& out
   for (int l = 0; l < L; ++l) {
     const auto& r = rows[l];
     if (r.size() == 6 || r.size() == 1) {
-      const double v = number(path, l, r.size() == 6 ? r[2] : r[0]);
+      // 'i name vertex x y z': i and the vertex whole numbers, x y z numbers (F's vertex is the anchor).
+      if (r.size() == 6) {
+        whole(path, rows, l, r[0], "first word, i,");
+        whole(path, rows, l, r[2], "third word, the vertex id,");
+        for (int c = 3; c < 6; ++c) number(path, rows, l, r[c]);
+      }
+      const double v = number(path, rows, l, r.size() == 6 ? r[2] : r[0]);
       if (v != std::floor(v) || v < 0 || v >= F.n_vertices())
-        input_error(path, "base point " + std::to_string(l) + ": vertex id " + (r.size() == 6 ? r[2] : r[0]) +
+        input_error(path, where(rows, l) + ": vertex id " + (r.size() == 6 ? r[2] : r[0]) +
                               " is not a vertex of the reference (it has " + std::to_string(F.n_vertices()) + ")");
       out.ref_vertex[l] = static_cast<int>(v);
       if (r.size() == 6) out.names[l] = r[1];
       out.ref_anchor.row(l) = P.row(out.ref_vertex[l]);
     } else if (r.size() == 3) {
-      const Vec3 x(number(path, l, r[0]), number(path, l, r[1]), number(path, l, r[2]));
+      const Vec3 x(number(path, rows, l, r[0]), number(path, rows, l, r[1]), number(path, rows, l, r[2]));
       out.ref_anchor.row(l) = x.transpose();
       if (!x.allFinite()) continue;
       double d = 0;
       const int v = index.nearest(x, 1e-6 * diag, &d);
       if (v >= 0) out.ref_vertex[l] = v, out.ref_anchor.row(l) = P.row(v);
     } else {
-      input_error(path, "base point " + std::to_string(l) +
-                            ": expected 'i name vertex x y z', 'x y z' or a vertex id");
+      input_error(path, where(rows, l) + ": expected 'i name vertex x y z', 'x y z' or a vertex id" +
+                            (r.size() == 7 || r.size() == 2
+                                 ? std::string("; its ") + (r.size() == 7 ? "7 words are a target's base point "
+                                                                            "('i name vertex visible x y z')"
+                                                                          : "2 words are a target's pixel 'u v'") +
+                                       ": are --base-ref and --base-target swapped? --base-ref is F's, --base-target T's"
+                                 : std::string()));
     }
   }
 }
@@ -96,17 +127,27 @@ void read_target_base(const std::string& path, BasePoints& out, Eigen::MatrixX2d
   for (int l = 0; l < L; ++l) {
     const auto& r = rows[l];
     if (r.size() == 7) {
-      const bool visible = number(path, l, r[3]) != 0;
-      if (visible)
-        out.target.row(l) << number(path, l, r[4]), number(path, l, r[5]), number(path, l, r[6]);
+      // 'i name vertex visible x y z': every word but the name a number, even where not visible.
+      whole(path, rows, l, r[0], "first word, i,");
+      whole(path, rows, l, r[2], "third word, the vertex id,");
+      const bool visible = number(path, rows, l, r[3]) != 0;
+      Vec3 x;
+      for (int c = 0; c < 3; ++c) x(c) = number(path, rows, l, r[4 + c]);
+      if (visible) out.target.row(l) = x.transpose();
       if (out.names.size() == size_t(L) && out.names[l].empty()) out.names[l] = r[1];
     } else if (r.size() == 3) {
-      out.target.row(l) << number(path, l, r[0]), number(path, l, r[1]), number(path, l, r[2]);
+      out.target.row(l) << number(path, rows, l, r[0]), number(path, rows, l, r[1]), number(path, rows, l, r[2]);
     } else if (r.size() == 2 && pixels) {
-      pixels->row(l) << number(path, l, r[0]), number(path, l, r[1]);
+      pixels->row(l) << number(path, rows, l, r[0]), number(path, rows, l, r[1]);
     } else {
-      input_error(path, "base point " + std::to_string(l) + ": expected 'i name vertex visible x y z'" +
-                            std::string(pixels ? ", 'x y z' or a pixel 'u v'" : " or 'x y z'"));
+      input_error(path, where(rows, l) + ": expected 'i name vertex visible x y z'" +
+                            std::string(pixels ? ", 'x y z' or a pixel 'u v'" : " or 'x y z'") +
+                            (r.size() == 6 || r.size() == 1
+                                 ? std::string("; its ") + (r.size() == 6 ? "6 words are a reference's base point "
+                                                                            "('i name vertex x y z')"
+                                                                          : "one word is a reference's vertex id") +
+                                       ": are --base-ref and --base-target swapped? --base-ref is F's, --base-target T's"
+                                 : std::string()));
     }
   }
 }
