@@ -550,6 +550,13 @@ TEST_CASE("bad input: depth that is all zero, 8-bit, RGB, of another size than c
                c.dir + "/absent.json: cannot open", c.out);
   write_file(cam, "{\"fx\": 50,");
   expect_error(c.args(depth), cam + ": not valid JSON", c.out);
+  // A PNG (the depth image itself, say) as --camera: said so, with no byte of it in the message.
+  {
+    const auto r = mimic::test::run_mimic(c.args("-t " + png + " --camera " + png + " --base-target " + px));
+    CHECK(r.code == 2);
+    CHECK(r.out == "mimic: error: " + png + ": is a PNG image, not a camera file: --camera takes camera.json, a JSON "
+                   "object with fx fy cx cy width height depth_scale\n");
+  }
   write_file(cam, R"({"fx": 50, "fy": 50, "cx": 19.5, "cy": 14.5, "width": 40, "height": 30})");
   expect_error(c.args(depth), cam + ": missing key \"depth_scale\"", c.out);
 }

@@ -3,10 +3,12 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -28,13 +30,23 @@ std::string dims(int w, int h) { return std::to_string(w) + "x" + std::to_string
 // ---- camera.json --------------------------------------------------------------------------
 
 Camera read_camera(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) input_error(path, "cannot open camera file (missing or unreadable)");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // What --camera takes, for the messages about a file that is something else.
+  const std::string wanted = "--camera takes camera.json, a JSON object with fx fy cx cy width height depth_scale";
+  if (text.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) input_error(path, "is a PNG image, not a camera file: " + wanted);
+  if (text.find('\0') != std::string::npos) input_error(path, "is a binary file, not a camera file: " + wanted);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    input_error(path, std::string("not valid JSON (") + e.what() + ")");
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // Where, not the parser's own words: those quote the bytes it read, which may not be text.
+    const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    input_error(path, "not valid JSON (line " + std::to_string(line) + "): " + wanted);
+  } catch (const nlohmann::json::exception&) {
+    input_error(path, "not valid JSON: " + wanted);
   }
   if (!j.is_object()) input_error(path, "a camera file must hold a JSON object");
 
