@@ -1,7 +1,10 @@
 // `mimic view`: the page opened in a real browser (headless Chromium, software WebGL) with the
 // network cut off. The page keeps its state as JSON in <pre id="status">, which --dump-dom
-// prints once the page has run for a while of virtual time.
+// prints once the page has run for a while of virtual time; what needs real time (how fast a
+// sequence plays) is read by viewer/bench.mjs, which drives Chromium from node.
 #include <doctest/doctest.h>
+
+#include <sys/wait.h>
 
 #include <cmath>
 #include <filesystem>
@@ -37,6 +40,20 @@ nlohmann::json page_status(const std::string& page, int budget_ms, const std::st
   const auto a = dom.find(open), b = dom.find("</pre>", a);
   if (a == std::string::npos || b == std::string::npos || b == a + open.size()) return {};
   return nlohmann::json::parse(dom.substr(a + open.size(), b - a - open.size()), nullptr, false);
+}
+
+// viewer/bench.mjs on `page` for `seconds` of real time: its exit code and its output (one JSON
+// line; on a failure, its message).
+test::RunResult run_bench(const std::string& page, int seconds) {
+  const std::string cmd = "node --experimental-websocket " + std::string(MIMIC_SOURCE_DIR) + "/viewer/bench.mjs " + page +
+                          " " + std::to_string(seconds) + " 2>&1";
+  test::RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  for (size_t n; p && (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = p ? pclose(p) : -1;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
 }
 
 // Screenshots go beside the test binary's working folder, for a person to look at.
@@ -95,19 +112,31 @@ TEST_CASE("view: a sequence's page plays: the frame counter advances at the glb'
   const auto r = test::run_mimic("view " + dir + "/A.glb --truth '" + dir + "/truth_%04d.obj' -o " + dir + "/v.html");
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
-  const auto s = page_status(dir + "/v.html", 5000, screenshot("view_sequence.png"));
+  const auto s = page_status(dir + "/v.html", 2000, screenshot("view_sequence.png"));
   CAPTURE(s.dump());
   REQUIRE(s.is_object());
   CHECK(s["frames"] == kFrames);
   CHECK(s["playing"] == true);
   CHECK(s["nonblank"] == true);
-  // Playing at 10 frames/s: the counter moved on by the glb's rate over the page's clock (within
-  // 15%, and the one frame that the counter, moving on whole frames, may lag). Headless Chromium's
-  // virtual time runs the page's frames far apart under load, so half a second is all it is sure of.
-  const double played = s["played_ms"].get<double>() / 1000.0;
-  CHECK(played > 0.5);
-  CHECK(std::abs(s["stepped"].get<double>() - 10.0 * played) <= 1.0 + 0.15 * 10.0 * played);
   CHECK(s["bar_top_mm"] == 1);
+  // The rate, in real time against a clock the page does not keep: viewer/bench.mjs reads the
+  // page's frame counter twice, 3 s apart on node's clock, through the DevTools protocol. (Under
+  // --virtual-time-budget the page's frame timestamps do not follow Chromium's virtual clock.)
+  MIMIC_REQUIRE_SHARED(std::string("/usr/bin/node"));
+  const auto b = run_bench(dir + "/v.html", 3);
+  if (b.code == 3) {  // this node has no WebSocket: it cannot drive Chromium
+    MESSAGE(MIMIC_SKIP_MARK " " << b.out);
+    return;
+  }
+  CAPTURE(b.out);
+  REQUIRE(b.code == 0);
+  const auto j = nlohmann::json::parse(b.out, nullptr, false);
+  REQUIRE(j.is_object());
+  const double wall = j["wall_seconds"].get<double>(), stepped = j["stepped"].get<double>();
+  CHECK(wall > 2.5);
+  // 10 frames/s: the counter moves on whole frames, and each read sees the page's last drawn
+  // frame, which a loaded machine may draw late: 2 frames and 15% either way.
+  CHECK(std::abs(stepped - 10.0 * wall) <= 2.0 + 0.15 * 10.0 * wall);
 }
 
 // The frames drawn per second in real time (viewer/bench.mjs, Chromium driven by node) for a page
@@ -135,12 +164,7 @@ TEST_CASE("view: a 90-frame face sequence's page: how fast it draws (printed, no
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   CHECK(fs::file_size(dir + "/v.html") < 20'000'000u);
-  const std::string cmd = "node --experimental-websocket " + std::string(MIMIC_SOURCE_DIR) + "/viewer/bench.mjs " + dir + "/v.html 4 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  for (size_t n; p && (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  if (p) pclose(p);
+  const std::string out = run_bench(dir + "/v.html", 4).out;
   MESSAGE("the 90-frame page, " << fs::file_size(dir + "/v.html") / 1e6 << " MB, playing in headless Chromium for 4 s: " << out);
 }
 

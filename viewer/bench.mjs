@@ -2,7 +2,10 @@
 // tests' virtual time): opens the page, waits for its first frames, then counts the frames drawn
 // (status.drawn) and shown (status.stepped) over a few seconds of the page's clock.
 //   node --experimental-websocket viewer/bench.mjs PAGE.html [seconds=5] [width=1000] [height=700] [hash]
-// Prints one JSON line: drawn_per_second, stepped_per_second, the page's own timings.
+// Prints one JSON line: drawn_per_second, stepped_per_second, the page's own timings; and
+// wall_seconds, stepped: the same interval on this script's clock, which the page does not keep
+// (each read timed at the middle of its round trip), and the frames the counter moved over it.
+// Exits 3 when this node has no WebSocket (older than 21 without --experimental-websocket).
 import { spawn } from "node:child_process";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -12,6 +15,10 @@ const [page, seconds = "5", width = "1000", height = "700", hash = ""] = process
 if (!page) {
   console.error("usage: node --experimental-websocket viewer/bench.mjs PAGE.html [seconds] [width] [height] [hash]");
   process.exit(2);
+}
+if (typeof WebSocket === "undefined") {
+  console.error("bench: this node has no WebSocket (node 21 or later, or 20 with --experimental-websocket)");
+  process.exit(3);
 }
 const profile = mkdtempSync(join(tmpdir(), "mimic-bench-"));
 const port = 9300 + Math.floor(Math.random() * 600);
@@ -47,8 +54,14 @@ try {
     waiting.set(++id, (msg) => ok(msg.result?.result?.value));
     ws.send(JSON.stringify({ id, method: "Runtime.evaluate", params: { expression, returnByValue: true } }));
   });
-  const read = () => evaluate(`(() => { const s = document.getElementById("status"); const j = s && s.textContent ? JSON.parse(s.textContent) : null;
+  const page = () => evaluate(`(() => { const s = document.getElementById("status"); const j = s && s.textContent ? JSON.parse(s.textContent) : null;
                                          return j && Object.assign(j, { now: performance.now() }); })()`);
+  // The page's status, with `wall`: when it was read on this script's clock, in ms.
+  const read = async () => {
+    const before = performance.now();
+    const s = await page();
+    return s && Object.assign(s, { wall: (before + performance.now()) / 2 });
+  };
   let s0 = null;
   for (let i = 0; i < 1200 && !(s0 && s0.drawn >= 5); ++i) await sleep(100), (s0 = await read());
   if (!s0) throw new Error("the page shows no status");
@@ -66,7 +79,9 @@ try {
   }
   const dt = (s1.now - s0.now) / 1000;
   const out = { seconds: +dt.toFixed(2), drawn_per_second: +((s1.drawn - s0.drawn) / dt).toFixed(1),
-                stepped_per_second: +((s1.stepped - s0.stepped) / dt).toFixed(1), fps: s1.fps, window: `${width}x${height}` };
+                stepped_per_second: +((s1.stepped - s0.stepped) / dt).toFixed(1), fps: s1.fps, window: `${width}x${height}`,
+                wall_seconds: +((s1.wall - s0.wall) / 1000).toFixed(3), stepped: s1.stepped - s0.stepped };
+  for (const k of ["frames", "playing", "nonblank", "bar_top_mm"]) if (k in s1) out[k] = s1[k];
   for (const k of ["pixel_ratio", "play_triangles", "partial", "drawn", "skipped", "update_ms", "render_ms", "bench_frames_per_second"]) if (k in s1) out[k] = s1[k];
   console.log(JSON.stringify(out));
   ws.close();
