@@ -65,6 +65,27 @@ void check_rows(const Points& P, long rows, const std::string& path, const std::
     input_error(path, "has " + std::to_string(P.rows()) + " vertices, but " + of + " has " + std::to_string(rows));
 }
 
+// F for a still result R that `mimic transfer` wrote: R.report.json beside it names F as the
+// transfer was given it, as is or relative to the report's folder.
+std::string reference_from_report(const std::string& result) {
+  const std::string ext = extension(result);  // R.obj -> R.report.json, as add_outputs names it
+  const std::string report = result.substr(0, result.size() - ext.size()) + ".report.json";
+  const std::string none = "a still result needs --reference F";
+  if (!fs::exists(report))
+    input_error(result, none + " (no " + fs::path(report).filename().string() + " beside it names F)");
+  std::ifstream in(report);
+  const nlohmann::json rep = nlohmann::json::parse(in, nullptr, false);
+  const nlohmann::json* ref = nullptr;
+  if (!rep.is_discarded() && rep.is_object() && rep.contains("inputs") && rep["inputs"].is_object() &&
+      rep["inputs"].contains("reference") && rep["inputs"]["reference"].is_string())
+    ref = &rep["inputs"]["reference"];
+  if (!ref) input_error(report, "is not a mimic report (no inputs.reference): " + none);
+  const fs::path named = ref->get<std::string>();
+  for (const fs::path& p : {named, fs::path(report).parent_path() / named})
+    if (!named.empty() && fs::is_regular_file(p)) return p.string();
+  input_error(report, "names F as " + named.string() + ", which is not there: " + none);
+}
+
 }  // namespace
 
 Command add_view(CLI::App& app, Globals& g) {
@@ -75,7 +96,8 @@ Command add_view(CLI::App& app, Globals& g) {
   };
   auto st = std::make_shared<State>();
   cmd->add_option("input", st->input, "a result mesh (R.obj), a `mimic sequence` output folder, or its A.glb")->required();
-  cmd->add_option("--reference,-r", st->reference, "F, A's neutral mesh (a sequence's A.glb holds it)");
+  cmd->add_option("--reference,-r", st->reference,
+                  "F, A's neutral mesh (default: for R.obj, the F its R.report.json names; a sequence's A.glb holds it)");
   cmd->add_option("--truth", st->truth,
                   "the ground truth: a mesh for a still; for a sequence, one file per frame (a pattern with %d, "
                   "a folder or a list, as `mimic sequence --frames` takes)");
@@ -104,7 +126,8 @@ Command add_view(CLI::App& app, Globals& g) {
       F = a.base, faces = a.faces, results = std::move(a.frames), fps = a.fps;
       if (!st->reference.empty()) check_rows(read_mesh(st->reference).positions(), F.rows(), st->reference, glb);
     } else {
-      if (st->reference.empty()) throw InputError("view: a still result needs --reference F");
+      if (!fs::exists(st->input)) input_error(st->input, "missing");
+      if (st->reference.empty()) st->reference = reference_from_report(st->input);
       const Mesh Fm = read_mesh(st->reference);
       const Mesh R = read_mesh(st->input);
       check_same_topology(Fm, st->reference, R, st->input);

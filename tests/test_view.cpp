@@ -190,6 +190,30 @@ TEST_CASE("view: bad input gives one message naming the file, and writes nothing
   }
 }
 
+TEST_CASE("view: a still result without --reference finds F in the R.report.json beside it") {
+  const test::GridCase c;
+  REQUIRE(test::run_mimic(c.args()).code == 0);  // R.ply and R.report.json, which names F
+  const std::string page = c.dir + "/v.html";
+  auto r = test::run_mimic("view " + c.out + " -o " + page);
+  CAPTURE(r.out);
+  CHECK(r.code == 0);
+  CHECK(fs::exists(page));
+  // With no report, or one naming an F that is gone, the message says which and asks for -r.
+  fs::remove(page);
+  fs::copy_file(c.out, c.dir + "/lone.ply");
+  r = test::run_mimic("view " + c.dir + "/lone.ply -o " + page);
+  CHECK(r.code == 2);
+  CHECK(test::contains(r.out, c.dir + "/lone.ply: a still result needs --reference F (no lone.report.json beside it names F)"));
+  fs::remove(c.ref);
+  r = test::run_mimic("view " + c.out + " -o " + page);
+  CHECK(r.code == 2);
+  CHECK(test::contains(r.out, "R.report.json: names F as " + c.ref + ", which is not there: a still result needs --reference F"));
+  r = test::run_mimic("view " + c.dir + "/none.obj -o " + page);
+  CHECK(r.code == 2);
+  CHECK(test::contains(r.out, c.dir + "/none.obj: missing"));
+  CHECK(!fs::exists(page));
+}
+
 TEST_CASE("view: --truth's pattern: its folder is taken as written, and only the file name's %0Nd is expanded") {
   const std::string dir = test::temp_dir();
   const Mesh F = test::grid(5, 5, 0.01);
