@@ -11,7 +11,7 @@
 
 namespace mimic::cli {
 
-Command add_picture(CLI::App& app, Globals&) {
+Command add_picture(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("picture", "draw results side by side, coloured by their distance to a ground truth (SVG, or PNG when -o ends in .png)");
   struct State {
     std::vector<std::string> results, titles;
@@ -26,7 +26,7 @@ Command add_picture(CLI::App& app, Globals&) {
   cmd->add_option("--title", st->titles, "one title per result panel (default: the file names)");
   cmd->add_option("--max-mm", st->max_mm, "distance at the top of the colour scale, mm")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--unit-mm", st->unit_mm, "millimetres per world unit (the face data is in metres)")->capture_default_str();
-  return {cmd, [st] {
+  return {cmd, [&g, st] {
     if (!st->titles.empty() && st->titles.size() != st->results.size())
       throw InputError("picture: " + std::to_string(st->titles.size()) + " --title for " +
                        std::to_string(st->results.size()) + " results; give one per result or none");
@@ -54,7 +54,7 @@ Command add_picture(CLI::App& app, Globals&) {
     // A PNG is the same picture, rendered at twice its size for a sharp image on a page.
     batch.text(st->out, extension(st->out) == ".png" ? svg_to_png(svg, 2.0) : svg);
     batch.commit();
-    std::cout << "wrote " << st->out << " (" << shapes.size() << " panels)\n";
+    if (!g.quiet) std::cout << "wrote " << st->out << " (" << shapes.size() << " panels)\n";
     return 0;
   }};
 }

@@ -143,6 +143,12 @@ TEST_CASE("cli: picture draws one panel per result and refuses a different topol
   CHECK(contains(s, ">second<"));
   CHECK(contains(s, "truth: how far it moved"));
   CHECK(contains(s, "<polygon"));
+  CHECK(contains(ok.out, "wrote " + svg));
+  // -q: the picture, and not a word.
+  const auto quiet = run_mimic("-q picture --truth " + c.ref + " " + c.out + " -o " + c.dir + "/quiet.svg");
+  CHECK(quiet.code == 0);
+  CHECK(quiet.out.empty());
+  CHECK(exists(c.dir + "/quiet.svg"));
 
   write_file(c.dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const std::string bad = c.dir + "/bad.svg";
