@@ -88,6 +88,7 @@ pkg_check_modules(RSVG REQUIRED librsvg-2.0)
 file(GLOB MIMIC_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mimic ${MIMIC_CLI_SOURCES})
 target_link_libraries(mimic PRIVATE mimic_plugins CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_definitions(mimic PRIVATE MIMIC_VERSION="${PROJECT_VERSION}")  # mimic --version
 # librsvg's headers only: cli/svg_png.cpp opens the library when a PNG is asked for.
 target_include_directories(mimic PRIVATE ${RSVG_INCLUDE_DIRS})
 # The page `mimic view` writes: viewer/src and three.js (npm, installed by scripts/deps.sh),

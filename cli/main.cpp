@@ -122,6 +122,8 @@ int main(int argc, char** argv) {
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};
   app.require_subcommand(1);
+  // MIMIC_VERSION is CMake's project version (CMakeLists.txt, project()).
+  app.set_version_flag("--version", std::string("mimic ") + MIMIC_VERSION, "print mimic's version and exit");
   cli::add_global_options(app, g);
   std::vector<std::string> plugins;
   app.add_option("--plugin", plugins,
@@ -146,6 +148,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "mimic: " << e.what() << "\n";

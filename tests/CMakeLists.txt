@@ -12,7 +12,8 @@ target_compile_definitions(mimic_tests PRIVATE
   MIMIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MIMIC_SHARED_DIR="${MIMIC_SHARED_DIR}"
   MIMIC_SKIP_MARK="${MIMIC_SKIP_MARK}"
-  MIMIC_EXE="$<TARGET_FILE:mimic>")
+  MIMIC_EXE="$<TARGET_FILE:mimic>"
+  MIMIC_VERSION="${PROJECT_VERSION}")
 # tests/test_hostile.cpp replays the fuzz targets' seeds and kept findings through fuzz/targets.hpp.
 target_include_directories(mimic_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 add_dependencies(mimic_tests mimic)

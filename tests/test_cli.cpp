@@ -109,6 +109,12 @@ TEST_CASE("cli: list shows the seed strategies with parameters; --help works eve
   CHECK(r.code == 2);
 }
 
+TEST_CASE("cli: --version prints the project's version") {
+  const auto r = run_mimic("--version");
+  CHECK(r.code == 0);
+  CHECK(r.out == std::string("mimic ") + MIMIC_VERSION + "\n");
+}
+
 TEST_CASE("cli: bad input gives one clear message naming the problem, exit 2, no output") {
   CliCase c;
   expect_error(c.args("-r " + c.dir + "/nope.obj"), "nope.obj: cannot open", c.out);
