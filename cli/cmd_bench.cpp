@@ -194,6 +194,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       ->capture_default_str();
   add_flow_options(*cmd, st->flow);  // the two-fit runs' (see 'mimic transfer --help')
   add_neutral_deform_option(*cmd, st->neutral_deform);
+  show_preset_defaults(*cmd, {{kDefaultPreset, ""}});
   // Everything from -p on, the schedule options included, is for still cases only.
   const auto all = cmd->get_options();
   still_only.assign(all.begin() + before_still, all.end());

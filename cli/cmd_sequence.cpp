@@ -99,6 +99,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
       ->capture_default_str();
   add_schedule_options(*cmd, job.schedule);
   add_depth_options(*cmd, job.depth);
+  show_preset_defaults(*cmd, {{kSequencePreset, ""}});
 
   return {cmd, [&g, st, cmd] {
     namespace fs = std::filesystem;

@@ -1,4 +1,5 @@
 // `mimic transfer`: one run, files in, files out.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -105,6 +106,38 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto) {
     if (cmd.count("--no-guard") > 0 && cmd.count("--guard-rings") > 0)
       throw CLI::ValidationError("--guard-rings", "says how far the guard holds back, and --no-guard switches it off");
   });
+}
+
+void show_preset_defaults(CLI::App& cmd, const std::vector<PresetRun>& runs) {
+  // Per option: what each preset sets, in the order of `runs`.
+  std::vector<std::pair<std::string, std::vector<std::pair<size_t, std::string>>>> set;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const Preset* p = find_preset(runs[i].preset);
+    if (!p) throw std::logic_error(std::string("show_preset_defaults: no preset ") + runs[i].preset);
+    for (const auto& [option, value] : preset_options(*p)) {
+      if (option == "--pipeline") continue;
+      auto at = std::find_if(set.begin(), set.end(), [&](const auto& e) { return e.first == option; });
+      if (at == set.end()) at = set.insert(set.end(), {option, {}});
+      at->second.emplace_back(i, value);
+    }
+  }
+  for (const auto& [option, values] : set) {
+    CLI::Option* o = cmd.get_option_no_throw(option);
+    if (!o) continue;
+    const std::string own = o->get_default_str();
+    std::string note;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      const auto it = std::find_if(values.begin(), values.end(), [i](const auto& v) { return v.first == i; });
+      std::string what;  // a value, a flag, or the command's own
+      if (it != values.end()) what = it->second.empty() ? "turns it on" : "sets " + it->second;
+      else what = own.empty() ? "leaves it off" : "keeps " + own;
+      if (i == 0 && it != values.end() && !it->second.empty()) o->default_str(it->second);
+      note += (note.empty() ? "" : "; ") + std::string(runs[i].when) + (*runs[i].when ? ", " : "") + "preset '" +
+              runs[i].preset + "' " + what;
+    }
+    if (!own.empty()) note += "; with a spec as --pipeline (no preset): " + own;
+    o->description(o->get_description() + " (" + note + ")");
+  }
 }
 
 void check_align_points(const CLI::App& cmd, const std::string& align) {
@@ -217,9 +250,13 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection), and the last one as a PNG too");
   add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);
+  show_preset_defaults(*cmd, {{kDefaultPreset, ""}, {kTwoFitsDefaultPreset, "with --target-neutral"}});
 
   return {cmd, [&g, st, cmd, icp, neutral_only] {
     JobOptions& job = st->job;
+    // Whether R can be written, before the fit rather than after it.
+    check_output_path(st->out, "-o", true);
+    if (!st->svg_dir.empty()) check_output_path(st->svg_dir, "--svg", false);
     // An option that cannot apply is refused, not dropped: the user expects it to change the run.
     if (!job.has_neutral())
       for (const auto& [option, what] : neutral_only)

@@ -98,6 +98,24 @@ class RunProgress {
   double t0_;
 };
 
+// Of `names`, the nearest to `word` (a misspelling's fix), or "" when none is near.
+std::string nearest(const std::string& word, const std::vector<std::string>& names);
+// After a parse error: the first word of argv that names no subcommand or no option of its
+// command, as a message with the nearest valid one ("--tagret is not an option of 'mimic
+// transfer'; did you mean --target?"); "" when every word is known.
+std::string misspelt_word(const CLI::App& app, int argc, const char* const* argv);
+// Before any work: InputError naming `option` unless `path` can be written at the end: a result
+// mesh's format (`mesh`) or a folder, under a folder that exists or can be made, writable.
+void check_output_path(const std::string& path, const char* option, bool mesh);
+// After every option of `cmd` is added: each option a preset sets shows, as its default, what
+// runs[0].preset sets (else the command's own), and in its help what each preset of `runs` sets
+// and when it runs ("with --target-neutral"), so that help shows what a run without them does.
+struct PresetRun {
+  const char* preset;
+  const char* when;  // "" for runs[0]
+};
+void show_preset_defaults(CLI::App& cmd, const std::vector<PresetRun>& runs);
+
 // --threads, --quiet and --verbose, into `g`: on the app, and on each subcommand so that they
 // may come before or after it.
 inline void add_global_options(CLI::App& app, Globals& g) {

@@ -152,7 +152,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "mimic: " << e.what() << "\n";
+    // A word it does not know is named first: CLI11 would report what it missed because of it.
+    const std::string wrong = cli::misspelt_word(app, argc, argv);
+    std::cerr << "mimic: " << (wrong.empty() ? std::string(e.what()) : wrong) << "\n";
     std::cerr << "run 'mimic --help' or 'mimic <command> --help' for usage\n";
     return 2;
   }

@@ -13,6 +13,7 @@
 #include "helpers.hpp"
 #include "mimic/io/base_point_file.hpp"
 #include "mimic/io/mesh_file.hpp"
+#include "mimic/fit/presets.hpp"
 #include "mimic/io/output_batch.hpp"
 
 using mimic::test::exists;
@@ -113,6 +114,85 @@ TEST_CASE("cli: --version prints the project's version") {
   const auto r = run_mimic("--version");
   CHECK(r.code == 0);
   CHECK(r.out == std::string("mimic ") + MIMIC_VERSION + "\n");
+}
+
+TEST_CASE("cli: help shows the defaults that run: the preset's values, and which preset sets them") {
+  // A help line's option and its shown default, as CLI11 prints them: "--relax FLOAT:POSITIVE=5".
+  auto shown = [](const std::string& help, const std::string& option) {
+    auto at = help.find("  " + option + " ");  // where its line starts, not a mention in another's help
+    if (at == std::string::npos) at = help.find("," + option + " ");
+    if (at == std::string::npos) return std::string("(absent)");
+    ++at;
+    const auto line = help.substr(at, help.find('\n', at) - at);
+    const auto eq = line.find('=');
+    const auto end = line.find(' ', eq);
+    return eq == std::string::npos || eq > line.find("  ") ? std::string() : line.substr(eq + 1, end - eq - 1);
+  };
+  for (const auto& [command, preset] : std::vector<std::pair<std::string, const char*>>{
+           {"transfer", mimic::kDefaultPreset}, {"bench", mimic::kDefaultPreset}, {"sequence", mimic::kSequencePreset}}) {
+    CAPTURE(command);
+    const auto r = run_mimic(command + " --help");
+    REQUIRE(r.code == 0);
+    for (const auto& [option, value] : mimic::preset_options(*mimic::find_preset(preset))) {
+      if (option == "--pipeline" || option == "--guard-once" || option == "--neutral-deform") continue;
+      CAPTURE(option);
+      CHECK(shown(r.out, option) == value);
+      CHECK(contains(r.out, "preset '" + std::string(preset) + "' sets " + value));
+    }
+  }
+  // The ones issue 25 found showing the command's own defaults, not the one fit's.
+  const std::string help = run_mimic("transfer --help").out;
+  CHECK(shown(help, "--iterations") == "5");
+  CHECK(shown(help, "--radius-edges") == "3");
+  CHECK(shown(help, "--relax") == "5");
+  CHECK(shown(help, "--step") == "full");
+  CHECK(shown(help, "--depth-smooth") == "2");
+  CHECK(contains(help, "with --target-neutral, preset 'two-fits' sets 3"));
+  CHECK(contains(help, "preset 'default' turns it on"));  // --guard-once
+}
+
+TEST_CASE("cli: a misspelt command or option is named, with the nearest valid one") {
+  const CliCase c;
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"transfr", "'transfr' is not a mimic command; did you mean 'transfer'?"},
+           {c.args("--base-reference " + c.bref), "--base-reference is not an option of 'mimic transfer'; did you mean --base-ref?"},
+           {c.args("--tagret " + c.cloud), "--tagret is not an option of 'mimic transfer'; did you mean --target?"},
+           {c.args("--iters 3"), "--iters is not an option of 'mimic transfer'; did you mean --iterations?"},
+           {"-q sequence --frame-iters 2", "--frame-iters is not an option of 'mimic sequence'; did you mean --frame-iterations?"},
+           {"--thread 2 list", "--thread is not an option of 'mimic'; did you mean --threads?"},
+           {c.args("--zzzzzzzz"), "--zzzzzzzz is not an option of 'mimic transfer'"}}) {
+    CAPTURE(args);
+    const auto r = run_mimic(args);
+    CAPTURE(r.out);
+    CHECK(r.code == 2);
+    CHECK(r.out.rfind("mimic: " + message, 0) == 0);
+    CHECK(!contains(r.out, "is required"));
+    CHECK(!contains(r.out, "not expected"));
+    CHECK_FALSE(exists(c.out));
+  }
+  CHECK(!contains(run_mimic(c.args("--zzzzzzzz")).out, "did you mean"));  // nothing near: no guess
+}
+
+TEST_CASE("cli: transfer refuses an -o it cannot write before the fit, not after it") {
+  const CliCase c;
+  write_file(c.dir + "/file", "a file\n");
+  for (const auto& [out, message] : std::vector<std::pair<std::string, std::string>>{
+           {c.dir + "/file/R.obj", "cannot be written: " + c.dir + "/file is a file, not a folder"},
+           {c.dir + "/file/deeper/R.obj", "cannot be written: " + c.dir + "/file is a file, not a folder"},
+           {c.dir + "/R.xyz", "unsupported output mesh format '.xyz'"},
+           {c.dir, "is a folder"}}) {
+    CAPTURE(out);
+    // Without -q: a fit would print its iterations first.
+    const auto r = run_mimic(c.args().substr(3) + " -o " + out);
+    CAPTURE(r.out);
+    CHECK(r.code == 2);
+    CHECK(contains(r.out, out + ": -o: " + message));
+    CHECK(!contains(r.out, "iteration"));
+    CHECK(!contains(r.out, "F: "));
+  }
+  const auto r = run_mimic(c.args("--svg " + c.dir + "/file"));
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, c.dir + "/file: --svg: exists and is not a folder"));
 }
 
 TEST_CASE("cli: bad input gives one clear message naming the problem, exit 2, no output") {
