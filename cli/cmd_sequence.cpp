@@ -58,7 +58,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--base-ref", job.base_reference, "base points on F")->required();
   cmd->add_option("--camera", job.camera, "camera.json of the depth frames")->required();
   cmd->add_option("--frames", st->frames,
-                  "the depth frames: a printf pattern (depth/frame_%04d.png), a folder, or a list file")->required();
+                  "the depth frames: a pattern whose file name's %0Nd is the frame number (depth/frame_%04d.png; the folder is taken as written), a folder, or a list file")->required();
   cmd->add_option("--base-target", st->base_frames, "each frame's base points: a pattern, a folder or a list file")
       ->required();
   cmd->add_option("-o,--out", st->out, "output folder: A.glb, sequence.json (and frame_NNNN.obj with --obj)")->required();

@@ -99,7 +99,7 @@ Command add_view(CLI::App& app, Globals& g) {
   cmd->add_option("--reference,-r", st->reference,
                   "F, A's neutral mesh (default: for R.obj, the F its R.report.json names; a sequence's A.glb holds it)");
   cmd->add_option("--truth", st->truth,
-                  "the ground truth: a mesh for a still; for a sequence, one file per frame (a pattern with %d, "
+                  "the ground truth: a mesh for a still; for a sequence, one file per frame (a pattern with %0Nd, "
                   "a folder or a list, as `mimic sequence --frames` takes)");
   cmd->add_option("--points", st->points, "target points to show on the result (F's frame, or the camera's with --report)");
   cmd->add_option("--report", st->report, "R.report.json: its alignment brings --points from the camera into F's frame");
