@@ -124,7 +124,9 @@ TEST_CASE("view: a sequence's page plays: the frame counter advances at the glb'
   // --virtual-time-budget the page's frame timestamps do not follow Chromium's virtual clock.)
   MIMIC_REQUIRE_SHARED(std::string("/usr/bin/node"));
   const auto b = run_bench(dir + "/v.html", 3);
-  if (b.code == 3) {  // this node has no WebSocket: it cannot drive Chromium
+  // This node has no WebSocket (3), or is too old for the flag that turns it on (9, "bad option"):
+  // it cannot drive Chromium.
+  if (b.code == 3 || (b.code == 9 && test::contains(b.out, "bad option"))) {
     MESSAGE(MIMIC_SKIP_MARK " " << b.out);
     return;
   }
