@@ -1,9 +1,9 @@
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 #include "mimic/fit/presets.hpp"
 
 #include <cstdio>
 
 #include "mimic/core/error.hpp"
-#include "mimic/video/sequence.hpp"
 
 namespace mimic {
 
@@ -24,7 +24,7 @@ const std::vector<Preset>& presets() {
     // larger than A's. Five iterations of one local/global step each, every one going the whole
     // way (a fresh search after each step does more than a second step on the same pairs, and
     // costs less than the factorisation it saves), D of 3 edges and 5 times that at the last,
-    // base points on two rings, the depth denoised over 5 x 5 pixels (README, "A face from a
+    // base points on two rings, the depth denoised over 5 x 5 pixels (docs/results.md, "A face from a
     // depth image").
     Preset one{"default", "one fit (no --target-neutral): two fits' search and filters, as-similar-as-possible "
                           "shape change (ARAP with one global scale), five full steps, the last searching 5 times "
@@ -46,7 +46,7 @@ const std::vector<Preset>& presets() {
     two.neutral_deform = "arap:base_weight=10,weight=3,scale=global,iterations=1";
     t.push_back(two);
     Preset video{"video", "a video's fits: two fits' settings, with the unmatched vertices held where the "
-                          "base points put them (sequence.hpp)", kSequencePipeline};
+                          "base points put them (presets.hpp)", kSequencePipeline};
     video.pull = "plane", video.edge_unit = "face";
     t.push_back(video);
     return t;

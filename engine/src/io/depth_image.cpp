@@ -18,7 +18,7 @@ namespace mimic {
 
 namespace {
 
-// Largest accepted image (README, "Limits"): a corrupt header must not make us allocate
+// Largest accepted image (docs/bad-input.md): a corrupt header must not make us allocate
 // gigabytes before libpng notices the data is missing. Real depth sensors are far below both.
 constexpr int kMaxSide = 16384;
 constexpr long long kMaxPixels = 1LL << 26;  // 128 MB of uint16, 8192 x 8192

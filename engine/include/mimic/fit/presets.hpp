@@ -1,4 +1,5 @@
 #pragma once
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // Named settings: a pipeline and the schedule options that go with it, asked for by name
 // (`--pipeline NAME` in transfer, bench and sequence). `mimic list` prints this table, so what a
 // name expands to cannot drift from what it runs.
@@ -11,6 +12,22 @@
 #include "mimic/fit/job.hpp"
 
 namespace mimic {
+
+// The default pipeline of every fit of a video: two fits' settings (docs/two-fits.md), with
+// laplacian unmatched=rest: each frame's base points move R0 first (the warm start), and the
+// unpaired vertices are then held where that put them. Of the last frame's fit only the shape
+// of the base points' patches carries over, so nothing drifts over a video, and one
+// factorisation serves every iteration of every frame.
+inline constexpr const char* kSequencePipeline =
+    "closest:direction=mesh+distance+normal_angle+laplacian:base_weight=10,weight=0.03,unmatched=rest";
+
+// The default transfer of a video: `displacement` low-passed over 10 mean edges rather than a
+// still's 6, since depth and base-point noise are fresh in every frame. On the shared video it
+// measured the same error with noisy base points and 2.26 -> 2.07 mm with detector ones, and
+// less jitter with both (docs/video.md). The low-pass also blurs the expression
+// itself (the shared video's truth through it: 0.45 mm off at 6 edges, 0.81 at 10). The depth
+// flow's slide does not go through it (SequenceOptions::flow_spacing).
+inline constexpr const char* kSequenceTransfer = "displacement:smooth=10";
 
 struct Preset {
   std::string name;

@@ -1,4 +1,5 @@
 #pragma once
+// io: reading and writing files, one file per format.
 // A performance as an animated glTF 2.0 binary (.glb): F's mesh, one morph target per frame
 // (that frame's positions minus F's), and an animation whose weights track shows frame k alone
 // at time k / fps, linearly blended in between. Blender, three.js and other glTF players play it.

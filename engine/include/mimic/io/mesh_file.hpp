@@ -8,7 +8,7 @@
 
 namespace mimic {
 
-// What a reader accepts before it allocates (README, "Limits"): a header or a file that claims
+// What a reader accepts before it allocates (docs/bad-input.md): a header or a file that claims
 // more is refused with InputError, so a lying or corrupt file cannot exhaust memory.
 inline constexpr long kMaxVertices = 50'000'000;     // mesh vertices and cloud points
 inline constexpr long kMaxFaces = 100'000'000;       // mesh faces
