@@ -279,7 +279,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
     }
     // A depth image sees its surface along the line of sight only, so a pair pulls along the
     // normal there and does not slide the surface; a cloud or a mesh (the slides' example) is
-    // pulled to its points. Measured on the 12 shared targets: README, "How the defaults were chosen".
+    // pulled to its points. Measured on the 12 shared targets: docs/results.md, "How the defaults were chosen".
     if (job.schedule.pull == "auto") job.schedule.pull = extension(job.target) == ".png" ? "plane" : "point";
     check_align_points(*cmd, job.align);
     if (icp->count() > 0 && job.align == "none")

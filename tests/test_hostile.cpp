@@ -1,4 +1,4 @@
-// Hostile input: files whose headers claim more than mimic reads (README, "Limits") are refused
+// Hostile input: files whose headers claim more than mimic reads (docs/bad-input.md) are refused
 // with one message naming the file, exit 2 and no output, before anything is allocated; every
 // row of README's "Bad input" table, through the CLI as a user meets it; every fuzz seed and
 // kept finding (tests/regress/<target>/) replays through its fuzz target; and a run killed
@@ -381,7 +381,7 @@ TEST_CASE("hostile: a NaN strategy parameter and an integer out of int's range a
   expect_error(c.args("--corr ratio:min_angle=90"), "ratio: min_angle must be in [0, 90) degrees", c.out);
 }
 
-// ---- README, "Bad input": one test per row group, each file as a user would hand it over ----
+// ---- docs/bad-input.md: one test per row group, each file as a user would hand it over ----
 
 namespace {
 // The grid case's F.obj as text, with `extra` lines appended (more vertices or faces).

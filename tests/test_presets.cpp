@@ -138,7 +138,7 @@ TEST_CASE("presets: bench runs a preset with its schedule and says so in each ro
   CHECK(row["settings"]["pull"] == "plane");   // the preset's
   CHECK(row["settings"]["iterations"] == 2);   // the bench's own option wins
   CHECK(j["settings"]["pull"] == "auto");      // what the bench itself was given
-  // The transfer's repair, as the child reported it (README, "Contacts, then the guard").
+  // The transfer's repair, as the child reported it (docs/two-fits.md, "Contacts, then the guard").
   CHECK(row["repair"]["untangled"].get<int>() >= 0);
   CHECK(row["repair"]["held_back"].get<int>() >= 0);
 }
