@@ -40,6 +40,7 @@ find_package(PNG REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(doctest REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(dlib REQUIRED)
 # SuiteSparse 5.12 on Debian ships no CMake package for CHOLMOD: find the libraries by name.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 foreach(lib cholmod amd colamd camd ccolamd suitesparseconfig)
@@ -79,7 +80,8 @@ target_include_directories(mimic_plugins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/plugins>
   $<INSTALL_INTERFACE:include>)
 target_include_directories(mimic_plugins PRIVATE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRARIES})
+# dlib: the base-point detector (plugins/detectors/dlib68.cpp, the one file that includes it).
+target_link_libraries(mimic_plugins PUBLIC mimic_engine PRIVATE ${CHOLMOD_LIBRARIES} dlib::dlib)
 
 # ---- the command line --------------------------------------------------------
 # librsvg renders the SVG pictures to PNG in-process (mimic picture -o x.png).

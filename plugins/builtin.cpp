@@ -16,6 +16,7 @@ StrategyInfo<Deformation> arap_info();
 StrategyInfo<Deformation> graph_info();
 StrategyInfo<Transfer> displacement_info();
 StrategyInfo<Transfer> deformation_transfer_info();
+StrategyInfo<Detector> dlib68_info();
 
 void register_builtin_plugins(Registry& r) {
   r.correspondence.add(ratio_info());
@@ -31,6 +32,7 @@ void register_builtin_plugins(Registry& r) {
   r.deformation.add(graph_info());
   r.transfer.add(displacement_info());
   r.transfer.add(deformation_transfer_info());
+  r.detector.add(dlib68_info());
 }
 
 }  // namespace mimic

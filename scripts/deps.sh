@@ -14,6 +14,7 @@ packages=(
   libpng-dev        # 16-bit depth images
   libtinygltf-dev   # glTF 2.0: the animated A.glb of a sequence
   doctest-dev       # tests
+  libdlib-dev libdlib-data  # the base-point detector: dlib's face detector and its 68-point model
   librsvg2-dev      # librsvg: the SVG pictures rendered to PNG in-process (mimic picture -o x.png)
   librsvg2-bin      # rsvg-convert: the bench's SVG plots as the README's PNGs (docs only)
   chromium          # the viewer's test: the page in a real, headless browser

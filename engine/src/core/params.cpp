@@ -15,6 +15,7 @@ std::string to_string(ParamType t) {
     case ParamType::Double: return "float";
     case ParamType::Bool: return "bool";
     case ParamType::Choice: return "choice";
+    case ParamType::Text: return "text";
   }
   return "?";
 }
@@ -56,6 +57,7 @@ void check_value(const std::string& owner, const ParamSpec& spec, const std::str
       }
       break;
     }
+    case ParamType::Text: ok = !v.empty(); want = "a non-empty word"; break;
   }
   if (!ok)
     throw InputError(owner + ": parameter '" + spec.name + "' must be " + want + ", got '" + v + "'");

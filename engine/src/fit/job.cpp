@@ -4,6 +4,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -37,7 +38,42 @@ std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& s
 }
 
 
-void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
+namespace {
+
+// The target's base points found by `detector` in opt.image, or in a shading of `depth`, as
+// pixels (#L by 2) in `pixels`, L being the reference side's count.
+void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Camera& cam, const BasePoints& base,
+                        Detector* detector, Eigen::MatrixX2d& pixels, BaseDetection* detection) {
+  if (!detector) throw std::logic_error("read_view: base points to detect and no detector");
+  if (base.size() != kBasePointCount)
+    input_error(opt.base_reference, "has " + std::to_string(base.size()) + " base points; detected base points are the " +
+                                        std::to_string(kBasePointCount) + " of the iBUG markup in mimic's order "
+                                        "(give --base-target, or a --base-ref of those 32)");
+  GreyImage grey;
+  std::string on;
+  if (!opt.image.empty()) {
+    grey = read_grey_png(opt.image);
+    if (grey.width != depth.width || grey.height != depth.height)
+      input_error(opt.image, "the image is " + std::to_string(grey.width) + "x" + std::to_string(grey.height) +
+                                 " but the depth image " + opt.target + " is " + std::to_string(depth.width) + "x" +
+                                 std::to_string(depth.height) + ": an image registered to the depth has its size");
+    on = opt.image;
+  } else {
+    grey = depth_shading(depth, cam);
+    on = "shading of " + opt.target;
+  }
+  const Detection d = detector->detect(grey);
+  if (!d.found)
+    input_error(opt.image.empty() ? opt.target : opt.image,
+                "no face found in " + (opt.image.empty() ? std::string("the shading of the depth") : std::string("the image")) +
+                    " (give --base-target, or an --image registered to the depth)");
+  pixels = d.pixels;
+  if (detection) *detection = BaseDetection{on, opt.detector.str(), d.pixels, d.face, d.score};
+}
+
+}  // namespace
+
+void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* detector, BaseDetection* detection) {
   const bool depth = extension(opt.target) == ".png";
   DepthImage image;
   Camera cam;
@@ -52,15 +88,27 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
     T = read_target(opt.target);
   }
   Eigen::MatrixX2d pixels;
-  read_target_base(opt.base_target, base, depth ? &pixels : nullptr);
+  if (opt.detects()) {
+    if (!depth) input_error(opt.target, "base points can be detected in a depth image (.png) only; give --base-target");
+    detect_base_points(opt, image, cam, base, detector, pixels, detection);
+    base.target.setConstant(pixels.rows(), 3, std::numeric_limits<double>::quiet_NaN());
+    if (base.names.size() != size_t(base.size())) base.names.resize(base.size());
+    for (int l = 0; l < base.size(); ++l)
+      if (base.names[l].empty()) base.names[l] = base_point_names()[l];
+  } else {
+    read_target_base(opt.base_target, base, depth ? &pixels : nullptr);
+  }
   if (depth)
     for (int l = 0; l < pixels.rows(); ++l) {
       if (!pixels.row(l).allFinite()) continue;
       const double u = pixels(l, 0), v = pixels(l, 1);
-      if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5)
+      // A detector's point off the image is a point not found; a file's is the user's mistake.
+      if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5) {
+        if (opt.detects()) continue;
         input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
                                          std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
                                          std::to_string(cam.height) + " image");
+      }
       if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
     }
   // On a denoised depth image the base points take its depth too: a detector's point, or the
@@ -68,7 +116,7 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
   if (depth && opt.depth.smooth > 0) onto_depth_surface(T, cam, base.target);
 }
 
-Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* detector) {
   const auto t0 = Clock::now();
   Inputs in;
   if (reference) {
@@ -80,14 +128,23 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
     in.F = read_mesh(opt.reference);
     read_reference_base(opt.base_reference, in.F, in.base);
   }
-  read_view(opt, in.T, in.base);
+  if (opt.detects()) {
+    const auto td = Clock::now();
+    in.detection.emplace();
+    read_view(opt, in.T, in.base, detector, &*in.detection);
+    in.ms_detect = ms_since(td);
+  } else {
+    read_view(opt, in.T, in.base);
+  }
   for (int l = 0; l < in.base.size(); ++l)
     if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
       in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +
                             " is not on a vertex; it is a fixed anchor and is not constrained");
-  in.base.validate(opt.base_reference, opt.base_target, &in.warnings);
+  // What the messages call the target's base points: their file, or where they were found.
+  const std::string base_target = in.detection ? "the base points detected in " + in.detection->on : opt.base_target;
+  in.base.validate(opt.base_reference, base_target, &in.warnings);
   // A rigid alignment keeps T's scale, so a mesh in mm and a target in m would fit nothing.
-  if (opt.align != "similarity") in.base.check_scale(opt.base_reference, opt.base_target);
+  if (opt.align != "similarity") in.base.check_scale(opt.base_reference, base_target);
   in.ms_load = ms_since(t0);
 
   const auto t1 = Clock::now();
@@ -118,7 +175,7 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
       if (in.base.target.row(l).allFinite()) in.base.target.row(l) = S.apply(in.base.target.row(l).transpose()).transpose();
   }
   if (in.alignment.inliers < in.alignment.pairs)
-    in.warnings.push_back(opt.base_target + ": alignment treated " +
+    in.warnings.push_back(base_target + ": alignment treated " +
                           std::to_string(in.alignment.pairs - in.alignment.inliers) + " base point(s) as outliers");
   in.ms_align = ms_since(t1);
   return in;
@@ -189,6 +246,7 @@ JobOptions JobOptions::neutral_view() const {
   JobOptions o = *this;
   o.target = target_neutral;
   o.base_target = base_target_neutral;
+  o.image = image_neutral;
   if (!camera_neutral.empty()) o.camera = camera_neutral;
   o.target_neutral.clear();
   return o;
@@ -336,6 +394,42 @@ nlohmann::json iterations_json(const TransferResult& result, const std::vector<s
 
 }  // namespace
 
+namespace {
+
+// "u v" a line, in the base points' order, NaN where none was found: the pixels a depth
+// target's base-point file may give (read_target_base).
+std::string detected_base_file(const Inputs& in) {
+  const BaseDetection& d = *in.detection;
+  std::string s = "# base points detected by " + d.detector + " in " + d.on + "\n# u v (pixels), one line a base point: ";
+  s += "correct a line and give the file back with --base-target\n";
+  char line[96];
+  for (int l = 0; l < d.pixels.rows(); ++l) {
+    if (d.pixels.row(l).allFinite())
+      std::snprintf(line, sizeof line, "%.2f %.2f", d.pixels(l, 0), d.pixels(l, 1));
+    else
+      std::snprintf(line, sizeof line, "nan nan");
+    s += std::string(line) + "  # " + (l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : "") + "\n";
+  }
+  return s;
+}
+
+// Where and what the detector found: each point as a pixel and in F's frame (null where missing).
+nlohmann::json detection_json(const Inputs& in) {
+  const BaseDetection& d = *in.detection;
+  nlohmann::json pts = nlohmann::json::array();
+  for (int l = 0; l < d.pixels.rows(); ++l) {
+    nlohmann::json p = {{"name", l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : ""}};
+    if (d.pixels.row(l).allFinite()) p["pixel"] = {d.pixels(l, 0), d.pixels(l, 1)};
+    if (l < in.base.target.rows() && in.base.target.row(l).allFinite())
+      p["point"] = {in.base.target(l, 0), in.base.target(l, 1), in.base.target(l, 2)};
+    pts.push_back(p);
+  }
+  return {{"on", d.on}, {"detector", d.detector}, {"score", d.score},
+          {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", in.ms_detect}, {"points", pts}};
+}
+
+}  // namespace
+
 void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
                  const Inputs* neutral, const JobResult& job) {
   const TransferResult& result = job.fit;
@@ -366,6 +460,9 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   for (int j = 0; j < in.T.size(); ++j)
     if (!listed[j]) corr += std::to_string(j) + ",-1,,no_candidate\n";
   batch.text(base + ".correspondence.csv", corr);
+  // Detected base points as a file a user can correct and give back (--base-target FILE).
+  for (const auto& [view, inputs] : {std::pair{"base_target", &in}, std::pair{"base_target_neutral", neutral}})
+    if (inputs && inputs->detection) batch.text(base + "." + view + ".txt", detected_base_file(*inputs));
 
   std::string disp = "vertex,dx,dy,dz\n";
   const Points P0 = in.F.positions();
@@ -394,12 +491,14 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
                    {"guard", opt.schedule.guard}, {"guard_once", opt.schedule.guard && opt.schedule.guard_once}};
   j["alignment"] = alignment_json(in.alignment);
+  if (in.detection) j["base_points_detected"] = detection_json(in);
   j["warnings"] = in.warnings;
   json ms = {{"load", in.ms_load}, {"align", in.ms_align}};
   if (job.neutral_fit) {
     json nt = {{"target", opt.target_neutral}, {"base_target", opt.base_target_neutral},
                {"pipeline", opt.neutral_pipeline().str()},
                {"target_points", neutral->T.size()}, {"alignment", alignment_json(neutral->alignment)},
+               {"base_points_detected", neutral->detection ? detection_json(*neutral) : nlohmann::json()},
                {"warnings", neutral->warnings}};
     nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);
     j["neutral_fit"] = nt;

@@ -3,6 +3,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -178,6 +179,72 @@ DepthImage read_depth_png(const std::string& path) {
     const auto* b = reinterpret_cast<const unsigned char*>(&s);
     s = static_cast<uint16_t>(b[0] << 8 | b[1]);
   }
+  return img;
+}
+
+}  // namespace mimic
+
+// ---- intensity images -------------------------------------------------------------------------
+
+namespace mimic {
+
+namespace {
+
+// libpng's transforms to 8-bit grey (palette and low bit depths expanded, alpha dropped,
+// colour weighted as Rec. 709 luma), behind their own setjmp like the other stages. A 16-bit
+// grey image is kept at 16 bits: an infrared image uses a few hundred of its 65536 levels.
+bool png_to_grey(PngRead& r, bool keep16) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  png_set_expand(r.png);
+  if (!keep16) png_set_strip_16(r.png);
+  png_set_strip_alpha(r.png);
+  if (r.color_type & PNG_COLOR_MASK_COLOR) png_set_rgb_to_gray_fixed(r.png, 1, -1, -1);
+  png_read_update_info(r.png, r.info);
+  return true;
+}
+
+}  // namespace
+
+GreyImage read_grey_png(const std::string& path) {
+  PngRead r;
+  r.file = std::fopen(path.c_str(), "rb");
+  if (!r.file) input_error(path, "cannot open image (missing or unreadable)");
+  png_byte sig[8];
+  if (std::fread(sig, 1, 8, r.file) != 8 || png_sig_cmp(sig, 0, 8) != 0) input_error(path, "not a PNG file");
+  png_byte ihdr[16];
+  if (std::fread(ihdr, 1, 16, r.file) == 16 && std::memcmp(ihdr + 4, "IHDR", 4) == 0)
+    check_size(path, png_get_uint_32(ihdr + 8), png_get_uint_32(ihdr + 12));
+  std::fseek(r.file, 8, SEEK_SET);
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r, on_png_error, on_png_warning);
+  if (r.png) r.info = png_create_info_struct(r.png);
+  if (!r.png || !r.info) throw std::bad_alloc();
+  auto corrupt = [&] { input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")"); };
+  if (!png_read_header(r)) corrupt();
+  check_size(path, r.width, r.height);
+  const bool grey16 = r.bit_depth == 16 && !(r.color_type & PNG_COLOR_MASK_COLOR);
+  if (!png_to_grey(r, grey16)) corrupt();
+  const int W = static_cast<int>(r.width), H = static_cast<int>(r.height);
+  const size_t bytes = grey16 ? 2 : 1;
+  if (png_get_rowbytes(r.png, r.info) != bytes * W) input_error(path, "an image mimic cannot read as grey");
+  std::vector<uint8_t> raw(bytes * W * H);
+  std::vector<png_bytep> rows(H);
+  for (int v = 0; v < H; ++v) rows[v] = raw.data() + bytes * W * v;
+  if (!png_read_pixels(r, rows.data())) corrupt();
+  GreyImage img;
+  img.width = W, img.height = H;
+  img.pixels.resize(static_cast<size_t>(W) * H);
+  if (!grey16) {
+    img.pixels = std::move(raw);
+    return img;
+  }
+  // 16 bits: stretched so that the brightest 0.5% saturate (PNG samples are big-endian).
+  std::vector<uint16_t> s(static_cast<size_t>(W) * H);
+  for (size_t i = 0; i < s.size(); ++i) s[i] = static_cast<uint16_t>(raw[2 * i] << 8 | raw[2 * i + 1]);
+  std::vector<uint16_t> sorted = s;
+  const size_t k = sorted.size() - 1 - sorted.size() / 200;
+  std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+  const double top = std::max<double>(1, sorted[k]);
+  for (size_t i = 0; i < s.size(); ++i) img.pixels[i] = static_cast<uint8_t>(std::min(255.0, std::round(255.0 * s[i] / top)));
   return img;
 }
 

@@ -7,7 +7,7 @@
 
 namespace mimic {
 
-enum class ParamType { Int, Double, Bool, Choice };
+enum class ParamType { Int, Double, Bool, Choice, Text };  // Text: any word, a file name say
 
 struct ParamSpec {
   std::string name;

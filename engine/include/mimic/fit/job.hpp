@@ -4,6 +4,7 @@
 // scheduler, write R and its companions. The CLI's `transfer` and `bench` both run through here.
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ struct JobOptions {
   std::string camera;          // camera.json, for depth PNG targets and pixel base points
   std::string base_reference;  // r'_l
   std::string base_target;     // r_l (3D in T's frame, or pixels "u v" with a depth target)
+  // With base_target empty or "detect" (detects()), the target's base points are detected in a
+  // depth target: on `image`, an intensity image registered to the depth (the same size), or
+  // without one on a shading of the depth, by the detector load_inputs is given.
+  std::string image;
+  StrategySpec detector{"dlib68", {}};
   DepthOptions depth;
   // none | rigid | similarity. Rigid by default: a depth camera measures true size, and a similarity
   // would scale B to A's size, fitting R to a face that does not exist.
@@ -55,6 +61,7 @@ struct JobOptions {
   // Optional: B without the expression, in any head pose, with its own base points. Then F is
   // fitted to both (R0, R1) and `transfer` puts R0 -> R1 onto F.
   std::string target_neutral, base_target_neutral, camera_neutral;  // camera: `camera` if empty
+  std::string image_neutral;  // `image` of the neutral view
   StrategySpec transfer{"displacement", {}};
   bool track = true;  // the expression fit deforms R0, its start and rest shape (else F)
   int neutral_icp = 30;  // rounds of ICP aligning the expression view onto the neutral (0: base points only)
@@ -74,10 +81,20 @@ struct JobOptions {
   int flow_samples = 12000;  // points of the neutral view the flow fits (DepthFlowOptions::max_samples)
 
   bool has_neutral() const { return !target_neutral.empty(); }
+  bool detects() const { return base_target.empty() || base_target == "detect"; }
   // The pipeline of the neutral fit R0: `pipeline` with neutral_deformation, if any.
   PipelineSpec neutral_pipeline() const;
   // These options with the neutral target in the target's place.
   JobOptions neutral_view() const;
+};
+
+// The target's base points as a detector found them (JobOptions::detects()).
+struct BaseDetection {
+  std::string on;          // the image they were found in: a file, or "shading of <depth file>"
+  std::string detector;    // its spec
+  Eigen::MatrixX2d pixels;  // #L by 2, (u, v); NaN rows: not found
+  PixelBox face;
+  double score = 0.0;
 };
 
 // Loaded, validated and aligned inputs: T and the base points' r_l are in F's frame.
@@ -87,16 +104,22 @@ struct Inputs {
   BasePoints base;
   AlignmentReport alignment;
   std::vector<std::string> warnings;
-  double ms_load = 0.0, ms_align = 0.0;
+  std::optional<BaseDetection> detection;  // where the target's base points were detected
+  double ms_load = 0.0, ms_align = 0.0, ms_detect = 0.0;
 };
 
 // With `reference`, inputs loaded from the same opt.reference and opt.base_reference: F and its
 // base points are taken from there instead of read again (a neutral view and an expression).
-Inputs load_inputs(const JobOptions& opt, const Inputs* reference = nullptr);
+// `detector`: where opt.detects(), the detector to find the target's base points with (not
+// owned; make it with registry.detector.create(opt.detector)).
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference = nullptr, Detector* detector = nullptr);
 // The target side of load_inputs: T from opt.target (in its own frame) and the target base
 // points from opt.base_target into `base`, whose reference side is already read. Pixel base
-// points are looked up in the depth image. Does not validate the pairing.
-void read_view(const JobOptions& opt, Target& T, BasePoints& base);
+// points are looked up in the depth image. Does not validate the pairing. Where opt.detects(),
+// the pixels come from `detector`, and `detection` (if given) is told what it found; no face
+// found is an InputError naming the image.
+void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* detector = nullptr,
+               BaseDetection* detection = nullptr);
 // Re-aligns the expression inputs onto the neutral ones, since both views show B: from the
 // base points both have (chosen as `opt.align_points` says), then by `opt.neutral_icp` rounds
 // of trimmed point-to-plane ICP of the expression surface onto the neutral one, which the

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "mimic/core/image.hpp"
+
 namespace mimic {
 
 struct Camera {
@@ -23,5 +25,10 @@ struct DepthImage {
 };
 // Reads a 16-bit single-channel PNG; InputError on another bit depth or channel count.
 DepthImage read_depth_png(const std::string& path);
+
+// An intensity image registered to a depth image (infrared or colour), as 8-bit grey: 8- or
+// 16-bit grey, RGB or RGBA, palette; colour by luma; 16-bit grey stretched so that its
+// brightest 0.5% saturate. InputError naming the file otherwise.
+GreyImage read_grey_png(const std::string& path);
 
 }  // namespace mimic

@@ -15,7 +15,7 @@
 //
 // The ABI rule. A plugin shares C++ types with mimic: Registry (its families), StrategyInfo,
 // ParamSpec, Params, the strategy interfaces and what they see (Mesh, Target, BasePoints,
-// PointIndex, IterationContext, Pair, Constraint). Any change to the layout or the virtual functions of
+// PointIndex, IterationContext, Pair, Constraint, the detector's GreyImage and Detection). Any change to the layout or the virtual functions of
 // those, or to PluginInfo after its first member, bumps MIMIC_PLUGIN_ABI_VERSION; a plugin built
 // against another version is refused with a message, never called. `abi_version` stays the
 // first member of PluginInfo forever, so that any mimic can read it from any plugin.
@@ -25,7 +25,7 @@
 #include "mimic/strategy/registry.hpp"
 
 // The plugin ABI this mimic speaks. See the rule above.
-#define MIMIC_PLUGIN_ABI_VERSION 1
+#define MIMIC_PLUGIN_ABI_VERSION 2
 
 // The symbol the loader looks up with dlsym.
 #define MIMIC_PLUGIN_ENTRY_POINT "mimic_plugin_info"

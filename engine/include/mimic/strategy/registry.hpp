@@ -10,6 +10,7 @@
 
 #include "mimic/core/error.hpp"
 #include "mimic/core/params.hpp"
+#include "mimic/strategy/detector.hpp"
 #include "mimic/strategy/strategy.hpp"
 
 namespace mimic {
@@ -60,6 +61,7 @@ struct Registry {
   Family<PairFilter> filter{"filter"};
   Family<Deformation> deformation{"deformation"};
   Family<Transfer> transfer{"transfer"};
+  Family<Detector> detector{"detector"};
 };
 
 }  // namespace mimic

@@ -1,0 +1,52 @@
+// depth: from a depth camera's images to targets, denoised, and the skin's motion between them.
+// This file: a shading of a depth image, for a detector to find the face in.
+#include <algorithm>
+#include <cmath>
+
+#include "mimic/depth/depth.hpp"
+
+namespace mimic {
+
+GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) {
+  const int W = depth.width, H = depth.height;
+  // Each valid pixel's depth averaged over the valid ones of its (2 smooth + 1)^2 window that
+  // lie within 3% of it: a depth camera's noise would otherwise shade the skin as gravel, and
+  // a depth edge would be smeared into the background.
+  std::vector<double> z(static_cast<size_t>(W) * H, 0.0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const double c = depth.at(u, v);
+      if (c == 0) continue;
+      double sum = 0;
+      int n = 0;
+      for (int dv = -smooth; dv <= smooth; ++dv)
+        for (int du = -smooth; du <= smooth; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+          const double q = depth.at(uu, vv);
+          if (q == 0 || std::abs(q - c) > 0.03 * c) continue;
+          sum += q, ++n;
+        }
+      z[static_cast<size_t>(v) * W + u] = sum / n * cam.depth_scale;
+    }
+  auto point = [&](int u, int v) {
+    const double d = z[static_cast<size_t>(v) * W + u];
+    return Vec3((u - cam.cx) * d / cam.fx, (v - cam.cy) * d / cam.fy, d);
+  };
+  GreyImage img;
+  img.width = W, img.height = H;
+  img.pixels.assign(static_cast<size_t>(W) * H, 0);
+  for (int v = 1; v + 1 < H; ++v)
+    for (int u = 1; u + 1 < W; ++u) {
+      auto at = [&](int uu, int vv) { return z[static_cast<size_t>(vv) * W + uu]; };
+      if (at(u, v) == 0 || at(u - 1, v) == 0 || at(u + 1, v) == 0 || at(u, v - 1) == 0 || at(u, v + 1) == 0) continue;
+      const Vec3 p = point(u, v);
+      const Vec3 n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
+      // Lambertian, the light at the camera: the cosine between the normal and the ray.
+      const double s = std::abs(n.dot(p)) / (n.norm() * p.norm());
+      if (std::isfinite(s)) img.pixels[static_cast<size_t>(v) * W + u] = static_cast<uint8_t>(std::min(255.0, 255.0 * s));
+    }
+  return img;
+}
+
+}  // namespace mimic

@@ -1,0 +1,116 @@
+// dlib68: dlib's HOG face detector, then its 68-point shape predictor (Kazemi and Sullivan's
+// ensemble of regression trees, One Millisecond Face Alignment, 2014), of whose points mimic's
+// 32 are iBUG 28-59 (base_point_names). The only file that includes dlib.
+//
+// The model is Debian's libdlib-data (/usr/share/dlib/shape_predictor_68_face_landmarks.dat,
+// 100 MB, read once per detector: about 1.8 s). Debian gives the file as CC0; the iBUG 300-W
+// images it was trained on are for non-commercial research, so check that before using it in
+// a product, or pass your own model (same format) with model=FILE.
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/image_transforms.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "mimic/core/error.hpp"
+#include "mimic/strategy/registry.hpp"
+
+namespace mimic {
+
+namespace {
+
+constexpr const char* kDefaultModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+class Dlib68 final : public Detector {
+ public:
+  explicit Dlib68(const Params& p)
+      : model_(p.get_string("model")), upsample_(p.get_int("upsample")), threshold_(p.get_double("threshold")) {
+    if (upsample_ < 0 || upsample_ > 2) throw InputError("dlib68: upsample must be 0, 1 or 2");
+    try {
+      dlib::deserialize(model_) >> predictor_;
+    } catch (const std::exception& e) {
+      input_error(model_, std::string("not a dlib shape predictor model (") + e.what() + ")");
+    }
+    if (predictor_.num_parts() != 68) input_error(model_, "the model predicts " + std::to_string(predictor_.num_parts()) +
+                                                            " points, not the 68 of the iBUG markup");
+    detector_ = dlib::get_frontal_face_detector();
+  }
+
+  Detection detect(const GreyImage& image, const PixelBox& near) override {
+    Detection d;
+    d.pixels.setConstant(kBasePointCount, 2, std::numeric_limits<double>::quiet_NaN());
+    if (image.width <= 0 || image.height <= 0) return d;
+    dlib::array2d<unsigned char> img(image.height, image.width);
+    for (int v = 0; v < image.height; ++v)
+      for (int u = 0; u < image.width; ++u) img[v][u] = image.at(u, v);
+    // A crop around the last face first (a video's next frame is near it), then the image.
+    bool found = false;
+    dlib::rectangle face;
+    if (!near.empty()) found = find(img, crop(near, image), face);
+    if (!found) found = find(img, dlib::rectangle(0, 0, image.width - 1, image.height - 1), face);
+    if (!found) return d;
+    const dlib::full_object_detection shape = predictor_(img, face);
+    for (int l = 0; l < kBasePointCount; ++l) {
+      const dlib::point p = shape.part(ibug_index(l));
+      d.pixels.row(l) << static_cast<double>(p.x()), static_cast<double>(p.y());
+    }
+    d.face = {static_cast<int>(face.left()), static_cast<int>(face.top()), static_cast<int>(face.right()) + 1,
+              static_cast<int>(face.bottom()) + 1};
+    d.score = score_;
+    d.found = true;
+    return d;
+  }
+
+ private:
+  // `near` grown by half its size each way, within the image.
+  static dlib::rectangle crop(const PixelBox& b, const GreyImage& image) {
+    const int w = b.u1 - b.u0, h = b.v1 - b.v0;
+    return dlib::rectangle(std::max(0, b.u0 - w / 2), std::max(0, b.v0 - h / 2), std::min(image.width, b.u1 + w / 2) - 1,
+                           std::min(image.height, b.v1 + h / 2) - 1);
+  }
+
+  // The best-scoring face in `area` of `img`, upsampled `upsample_` times (dlib's HOG window is
+  // 80 pixels: a face a depth camera sees across a room is smaller).
+  bool find(const dlib::array2d<unsigned char>& img, const dlib::rectangle& area, dlib::rectangle& face) {
+    dlib::array2d<unsigned char> part, big;
+    dlib::extract_image_chip(img, dlib::chip_details(dlib::drectangle(area), dlib::chip_dims(area.height(), area.width())), part);
+    const double scale = std::pow(2.0, upsample_);
+    for (int i = 0; i < upsample_; ++i) {
+      dlib::pyramid_up(part, big, dlib::pyramid_down<2>());
+      dlib::swap(part, big);
+    }
+    std::vector<std::pair<double, dlib::rectangle>> found;
+    detector_(part, found, threshold_);
+    if (found.empty()) return false;
+    size_t best = 0;
+    for (size_t i = 1; i < found.size(); ++i)
+      if (found[i].first > found[best].first) best = i;
+    const dlib::rectangle& r = found[best].second;
+    face = dlib::rectangle(area.left() + std::lround(r.left() / scale), area.top() + std::lround(r.top() / scale),
+                           area.left() + std::lround(r.right() / scale), area.top() + std::lround(r.bottom() / scale));
+    score_ = found[best].first;
+    return true;
+  }
+
+  std::string model_;
+  int upsample_;
+  double threshold_;
+  double score_ = 0.0;
+  dlib::frontal_face_detector detector_;
+  dlib::shape_predictor predictor_;
+};
+
+}  // namespace
+
+StrategyInfo<Detector> dlib68_info() {
+  return {"dlib68",
+          "dlib's HOG face detector and 68-point shape predictor (iBUG 300-W markup); mimic's 32 are iBUG 28-59",
+          {{"model", ParamType::Text, kDefaultModel, "the shape predictor model file (dlib's format, 68 points)", {}},
+           {"upsample", ParamType::Int, "1", "times the image is doubled before the face search (0-2): faces under 80 px need it", {}},
+           {"threshold", ParamType::Double, "0", "the face detector's score threshold; lower finds more faces, and more wrong ones", {}}},
+          [](const Params& p) { return std::make_unique<Dlib68>(p); }};
+}
+
+}  // namespace mimic
