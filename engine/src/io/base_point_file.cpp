@@ -111,4 +111,22 @@ void read_target_base(const std::string& path, BasePoints& out, Eigen::MatrixX2d
   }
 }
 
+std::string reference_base_text(const std::vector<std::string>& names, const std::vector<int>& vertex,
+                                const Points& positions, const std::string& header) {
+  std::ostringstream out;
+  std::istringstream lines(header);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  char buf[160];
+  for (size_t l = 0; l < vertex.size(); ++l) {
+    const std::string name = l < names.size() && !names[l].empty() ? names[l] : "point_" + std::to_string(l);
+    if (vertex[l] < 0) {
+      out << "nan nan nan  # " << l << " " << name << ": not found\n";
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, " %.6f %.6f %.6f\n", positions(l, 0), positions(l, 1), positions(l, 2));
+    out << l << " " << name << " " << vertex[l] << buf;
+  }
+  return out.str();
+}
+
 }  // namespace mimic
