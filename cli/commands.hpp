@@ -29,6 +29,7 @@ Command add_bench(CLI::App& app, Globals& g);
 Command add_picture(CLI::App& app, Globals& g);
 Command add_sequence(CLI::App& app, Globals& g);
 Command add_view(CLI::App& app, Globals& g);
+Command add_landmarks(CLI::App& app, Globals& g);
 
 // An evaluation as JSON (keys *_mm, in millimetres: `mm` per world unit) and as one line.
 nlohmann::json evaluation_json(const Evaluation& e, double mm);

@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
   std::vector<cli::Command> commands;
   try {
     register_builtin_plugins(g.registry);
-    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture, cli::add_view}) {
+    for (auto add : {cli::add_transfer, cli::add_sequence, cli::add_eval, cli::add_bench, cli::add_list, cli::add_picture, cli::add_view, cli::add_landmarks}) {
       commands.push_back(add(app, g));
       // Users put these after the subcommand by habit (`mimic transfer ... --quiet`).
       cli::add_global_options(*commands.back().app, g);
