@@ -149,6 +149,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     int face_vertices = -1;  // the shape measure's face (face_subset)
     double base_noise = 0.0;  // pixels; 0: the base points as the case gives them
     std::uint32_t base_noise_seed = 1;
+    bool detect = false;  // B's base points detected (dlib68) rather than the case's
     int depth_smooth = 0;  // the depth images' denoising, pixels (DepthOptions::smooth)
     JobOptions flow;       // its flow_* options, for the two-fit runs
     std::string neutral_deform;  // theirs too (JobOptions::neutral_deformation), over a preset's
@@ -189,6 +190,8 @@ Command add_bench(CLI::App& app, Globals& g) {
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--base-noise-seed", st->base_noise_seed, "the seed of --base-noise (each file draws its own stream)")
       ->capture_default_str();
+  cmd->add_flag("--detect", st->detect,
+               "detect B's base points (dlib68, on a shading of each depth image) instead of reading the case's");
   cmd->add_option("--depth-smooth", st->depth_smooth, "each run's --depth-smooth (see 'mimic transfer --help')")
       ->check(CLI::Range(0, 50))
       ->capture_default_str();
@@ -237,6 +240,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::vector<Row> rows;
     nlohmann::json baselines = nlohmann::json::object();
 
+    std::unique_ptr<Detector> detector;  // with --detect, made once
     RunProgress progress(g, static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
     for (const auto& dir : cases) {
       const std::string name = fs::path(dir).filename().string();
@@ -267,7 +271,10 @@ Command add_bench(CLI::App& app, Globals& g) {
           job.base_target = perturb(job.base_target, name + "-" + kind + "-base.txt");
           base_neutral = perturb(base_neutral, name + "-neutral-base.txt");
         }
-        const Inputs in = load_inputs(job);  // for the fit RMS: T in F's frame, as the child sees it
+        if (st->detect) job.base_target = base_neutral = "detect";
+        if (st->detect && !detector) detector = g.registry.detector.create(job.detector);
+        // For the fit RMS: T in F's frame, as the child sees it.
+        const Inputs in = load_inputs(job, nullptr, detector.get());
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();

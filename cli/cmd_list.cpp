@@ -48,13 +48,14 @@ Command add_list(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("list", "list the presets, and every strategy with its parameters");
   auto family = std::make_shared<std::string>();
   cmd->add_option("family", *family, "only this family")
-      ->check(CLI::IsMember({"correspondence", "filter", "deformation", "transfer", "presets"}));
+      ->check(CLI::IsMember({"correspondence", "filter", "deformation", "transfer", "detector", "presets"}));
   return {cmd, [&g, family] {
     if (family->empty() || *family == "presets") print_presets();
     print_family(g.registry.correspondence, *family);
     print_family(g.registry.filter, *family);
     print_family(g.registry.deformation, *family);
     print_family(g.registry.transfer, *family);
+    print_family(g.registry.detector, *family);
     std::cout << "Use a strategy as name or name:key=value,key=value, e.g. --deform laplacian:weight=10\n";
     return 0;
   }};

@@ -48,7 +48,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("sequence", "animate F from a depth video of B: A.glb, sequence.json");
   struct State {
     SequenceOptions seq;
-    std::string frames, base_frames, out, pipeline = kSequencePreset, neutral_deform;
+    std::string frames, base_frames, images, out, pipeline = kSequencePreset, neutral_deform;
     bool obj = false;
   };
   auto st = std::make_shared<State>();
@@ -59,8 +59,15 @@ Command add_sequence(CLI::App& app, Globals& g) {
   cmd->add_option("--camera", job.camera, "camera.json of the depth frames")->required();
   cmd->add_option("--frames", st->frames,
                   "the depth frames: a printf pattern (depth/frame_%04d.png), a folder, or a list file")->required();
-  cmd->add_option("--base-target", st->base_frames, "each frame's base points: a pattern, a folder or a list file")
-      ->required();
+  cmd->add_option("--base-target", st->base_frames,
+                  "each frame's base points: a pattern, a folder or a list file; absent or 'detect': detected in "
+                  "each frame (--images, --detector), a frame without a face going on with its points missing");
+  cmd->add_option("--images", st->images,
+                  "with detected base points: an intensity image per frame, registered to its depth (a pattern, a "
+                  "folder or a list file); without, the depth's shading");
+  cmd->add_option_function<std::string>(
+      "--detector", [st](const std::string& s) { st->seq.job.detector = StrategySpec::parse(s); },
+      "base-point detector spec (default dlib68; see 'mimic list detector')");
   cmd->add_option("-o,--out", st->out, "output folder: A.glb, sequence.json (and frame_NNNN.obj with --obj)")->required();
   auto* nf = cmd->add_option("--neutral-frame", st->seq.neutral_frame, "the frame B is at rest in (0-based)")
                  ->check(kNonNegative)->capture_default_str();
@@ -112,10 +119,10 @@ Command add_sequence(CLI::App& app, Globals& g) {
     make_pipeline(g.registry, seq.job.pipeline);  // an unknown name fails before any file is read
     make_pipeline(g.registry, seq.job.neutral_pipeline());
     g.registry.transfer.create(seq.job.transfer);
-    if (seq.job.has_neutral() && seq.job.base_target_neutral.empty())
-      throw InputError("--target-neutral needs --base-target-neutral, its own base points");
+    g.registry.detector.get(seq.job.detector.name);  // an unknown detector too
     seq.frames = list_frames(st->frames, ".png");
-    seq.base_frames = list_frames(st->base_frames, ".txt");
+    if (!st->base_frames.empty() && st->base_frames != "detect") seq.base_frames = list_frames(st->base_frames, ".txt");
+    if (!st->images.empty()) seq.images = list_frames(st->images, ".png");
     if (fs::exists(st->out) && !fs::is_directory(st->out)) input_error(st->out, "exists and is not a folder");
     // A run that fails or is cancelled leaves nothing, not even the output folder it made.
     struct RemoveIfEmpty {

@@ -169,7 +169,14 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("-t,--target", st->job.target, "T: a depth PNG (with --camera), a cloud (.ply .xyz) or a mesh")->required();
   cmd->add_option("--camera", st->job.camera, "camera.json with fx fy cx cy width height depth_scale");
   cmd->add_option("--base-ref", st->job.base_reference, "base points on F: 'i name vertex x y z', 'x y z' or vertex ids")->required();
-  cmd->add_option("--base-target", st->job.base_target, "base points on T: 'i name vertex visible x y z', 'x y z' or pixels 'u v'")->required();
+  cmd->add_option("--base-target", st->job.base_target,
+                  "base points on T: 'i name vertex visible x y z', 'x y z' or pixels 'u v'; absent or 'detect': "
+                  "found by --detector in --image, or in a shading of the depth");
+  cmd->add_option("--image", st->job.image, "an intensity image registered to the depth target (IR or colour PNG, "
+                  "its size), to detect T's base points in");
+  cmd->add_option_function<std::string>(
+      "--detector", [st](const std::string& s) { st->job.detector = StrategySpec::parse(s); },
+      "base-point detector spec (default dlib68; see 'mimic list detector')");
   cmd->add_option("-o,--out", st->out, "R, the result mesh; its extension picks the format")->required();
   cmd->add_option("--corr", st->corr, "correspondence strategy spec, in place of the pipeline's (see 'mimic list')");
   cmd->add_option("--filter", st->filters, "pair filter spec, in order, in place of the pipeline's; repeat for several; 'none' for none")
@@ -190,8 +197,11 @@ Command add_transfer(CLI::App& app, Globals& g) {
                   "B without the expression (any head pose): fit both, then transfer the change onto F");
   // The options of the two-fit mode, each with what it does there, for the error without it.
   std::vector<std::pair<const CLI::Option*, const char*>> neutral_only{
-      {cmd->add_option("--base-target-neutral", st->job.base_target_neutral, "base points on the neutral target"),
+      {cmd->add_option("--base-target-neutral", st->job.base_target_neutral,
+                       "base points on the neutral target (absent or 'detect': detected, as --base-target)"),
        "it gives the neutral image's base points"},
+      {cmd->add_option("--image-neutral", st->job.image_neutral, "an intensity image registered to the neutral depth"),
+       "it is the neutral image's intensity image"},
       {cmd->add_option("--camera-neutral", st->job.camera_neutral, "its camera.json, if not --camera's"),
        "it is the neutral image's camera"},
       {cmd->add_option_function<std::string>(
@@ -251,21 +261,25 @@ Command add_transfer(CLI::App& app, Globals& g) {
     // Build the strategies first: an unknown name or parameter fails before any file is read.
     make_pipeline(g.registry, job.pipeline);
     if (job.has_neutral()) {
-      if (job.base_target_neutral.empty())
-        throw InputError("--target-neutral needs --base-target-neutral, its own base points");
       g.registry.transfer.create(job.transfer);
       make_pipeline(g.registry, job.neutral_pipeline());
     }
+    // The detector reads its model (dlib68: 100 MB, about 2 s) only when a view has no base points.
+    std::unique_ptr<Detector> detector;
+    if (job.detects() || (job.has_neutral() && job.neutral_view().detects())) detector = g.registry.detector.create(job.detector);
     OutputBatch batch;  // writes nothing until commit
-    Inputs in = load_inputs(job);
+    Inputs in = load_inputs(job, nullptr, detector.get());
     std::unique_ptr<Inputs> neutral;
     if (job.has_neutral()) {
-      neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view(), &in));
+      neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view(), &in, detector.get()));
       align_to_neutral(in, *neutral, job);
     }
     auto describe = [&](const Inputs& x, const char* what) {
       if (g.quiet) return;
       for (const auto& w : x.warnings) std::cerr << "warning: " << w << "\n";
+      if (x.detection)
+        std::fprintf(stderr, "%s: base points detected by %s in %s (score %.2f, %.0f ms)\n", what, x.detection->detector.c_str(),
+                     x.detection->on.c_str(), x.detection->score, x.detection->ms);
       std::fprintf(stderr, "%s: %d points; base points: %zu usable of %d; alignment (%s): scale %.4g, "
                    "base-point rms %.4g -> %.4g (%d of %d inliers)\n",
                    what, x.T.size(), x.base.usable_ids().size(), x.base.size(), x.alignment.method.c_str(),
@@ -299,8 +313,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
     }
     batch.commit();
     if (!g.quiet)
-      std::fprintf(stderr, "wrote %s (+ .correspondence.csv, .displacement.csv, .report.json%s) in %.0f ms\n",
-                   st->out.c_str(), neutral ? ", .fit_neutral, .fit_expression" : "", result.ms_total);
+      std::fprintf(stderr, "wrote %s (+ .correspondence.csv, .displacement.csv, .report.json%s%s) in %.0f ms\n",
+                   st->out.c_str(), neutral ? ", .fit_neutral, .fit_expression" : "",
+                   in.detection || (neutral && neutral->detection) ? ", the detected base points" : "", result.ms_total);
     return 0;
   }};
 }

@@ -26,7 +26,10 @@ constexpr const char* kDefaultModel = "/usr/share/dlib/shape_predictor_68_face_l
 class Dlib68 final : public Detector {
  public:
   explicit Dlib68(const Params& p)
-      : model_(p.get_string("model")), upsample_(p.get_int("upsample")), threshold_(p.get_double("threshold")) {
+      : model_(p.get_string("model")),
+        upsample_(p.get_int("upsample")),
+        redetect_(p.get_int("redetect")),
+        threshold_(p.get_double("threshold")) {
     if (upsample_ < 0 || upsample_ > 2) throw InputError("dlib68: upsample must be 0, 1 or 2");
     try {
       dlib::deserialize(model_) >> predictor_;
@@ -45,19 +48,41 @@ class Dlib68 final : public Detector {
     dlib::array2d<unsigned char> img(image.height, image.width);
     for (int v = 0; v < image.height; ++v)
       for (int u = 0; u < image.width; ++u) img[v][u] = image.at(u, v);
-    // A crop around the last face first (a video's next frame is near it), then the image.
-    bool found = false;
     dlib::rectangle face;
-    if (!near.empty()) found = find(img, crop(near, image), face);
-    if (!found) found = find(img, dlib::rectangle(0, 0, image.width - 1, image.height - 1), face);
-    if (!found) return d;
-    const dlib::full_object_detection shape = predictor_(img, face);
+    dlib::full_object_detection shape;
+    // A video: the predictor straight on the last face (the head moves little from frame to
+    // frame, and the predictor costs about a millisecond where the face search costs 50),
+    // kept only if the face it finds is as large as the last; the face search every
+    // `redetect` frames, or when that fails, first around the last face, then everywhere.
+    bool tracked = false;
+    if (!near.empty() && tracked_ < redetect_) {
+      face = dlib::rectangle(near.u0, near.v0, near.u1 - 1, near.v1 - 1);
+      shape = predictor_(img, face);
+      const double size = spread(shape);
+      tracked = last_size_ > 0 && size > 0.8 * last_size_ && size < 1.25 * last_size_;
+    }
+    if (tracked) {
+      ++tracked_;
+    } else {
+      bool found = !near.empty() && find(img, crop(near, image), face);
+      if (!found) found = find(img, dlib::rectangle(0, 0, image.width - 1, image.height - 1), face);
+      if (!found) {
+        last_size_ = 0;
+        return d;
+      }
+      shape = predictor_(img, face);
+    }
     for (int l = 0; l < kBasePointCount; ++l) {
       const dlib::point p = shape.part(ibug_index(l));
       d.pixels.row(l) << static_cast<double>(p.x()), static_cast<double>(p.y());
     }
-    d.face = {static_cast<int>(face.left()), static_cast<int>(face.top()), static_cast<int>(face.right()) + 1,
-              static_cast<int>(face.bottom()) + 1};
+    last_size_ = spread(shape);
+    // The next frame's face: this one's box, moved with the points' centre.
+    const dlib::point c = centre(shape);
+    if (!tracked) box_offset_ = face.tl_corner() - c, box_size_ = dlib::point(face.width(), face.height());
+    const dlib::point tl = c + box_offset_;
+    d.face = {static_cast<int>(tl.x()), static_cast<int>(tl.y()), static_cast<int>(tl.x() + box_size_.x()),
+              static_cast<int>(tl.y() + box_size_.y())};
     d.score = score_;
     d.found = true;
     return d;
@@ -91,13 +116,32 @@ class Dlib68 final : public Detector {
     face = dlib::rectangle(area.left() + std::lround(r.left() / scale), area.top() + std::lround(r.top() / scale),
                            area.left() + std::lround(r.right() / scale), area.top() + std::lround(r.bottom() / scale));
     score_ = found[best].first;
+    tracked_ = 0;
     return true;
   }
 
+  // The points' RMS distance from their centre, pixels: the face's size.
+  static double spread(const dlib::full_object_detection& s) {
+    const dlib::point c = centre(s);
+    double sum = 0;
+    for (int l = 0; l < kBasePointCount; ++l) sum += dlib::length_squared(s.part(ibug_index(l)) - c);
+    return std::sqrt(sum / kBasePointCount);
+  }
+  static dlib::point centre(const dlib::full_object_detection& s) {
+    double u = 0, v = 0;
+    for (int l = 0; l < kBasePointCount; ++l) u += s.part(ibug_index(l)).x(), v += s.part(ibug_index(l)).y();
+    return dlib::point(std::lround(u / kBasePointCount), std::lround(v / kBasePointCount));
+  }
+
   std::string model_;
-  int upsample_;
+  int upsample_, redetect_;
   double threshold_;
   double score_ = 0.0;
+  // What tracking keeps from frame to frame: frames since the last face search, the points'
+  // size then, and the face's box relative to the points' centre.
+  int tracked_ = 0;
+  double last_size_ = 0.0;
+  dlib::point box_offset_, box_size_;
   dlib::frontal_face_detector detector_;
   dlib::shape_predictor predictor_;
 };
@@ -109,6 +153,7 @@ StrategyInfo<Detector> dlib68_info() {
           "dlib's HOG face detector and 68-point shape predictor (iBUG 300-W markup); mimic's 32 are iBUG 28-59",
           {{"model", ParamType::Text, kDefaultModel, "the shape predictor model file (dlib's format, 68 points)", {}},
            {"upsample", ParamType::Int, "1", "times the image is doubled before the face search (0-2): faces under 80 px need it", {}},
+           {"redetect", ParamType::Int, "10", "a video's frames between face searches: the predictor follows the last face in between", {}},
            {"threshold", ParamType::Double, "0", "the face detector's score threshold; lower finds more faces, and more wrong ones", {}}},
           [](const Params& p) { return std::make_unique<Dlib68>(p); }};
 }

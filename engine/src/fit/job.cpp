@@ -49,6 +49,7 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
     input_error(opt.base_reference, "has " + std::to_string(base.size()) + " base points; detected base points are the " +
                                         std::to_string(kBasePointCount) + " of the iBUG markup in mimic's order "
                                         "(give --base-target, or a --base-ref of those 32)");
+  const auto t0 = Clock::now();
   GreyImage grey;
   std::string on;
   if (!opt.image.empty()) {
@@ -62,13 +63,24 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
     grey = depth_shading(depth, cam);
     on = "shading of " + opt.target;
   }
-  const Detection d = detector->detect(grey);
+  const Detection d = detector->detect(grey, detection ? detection->face : PixelBox{});
+  if (!d.found && detection && detection->missing_ok) {
+    pixels = d.pixels;
+    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
+    detection->found = false;
+    detection->ms = ms_since(t0);
+    return;
+  }
   if (!d.found)
     input_error(opt.image.empty() ? opt.target : opt.image,
                 "no face found in " + (opt.image.empty() ? std::string("the shading of the depth") : std::string("the image")) +
                     " (give --base-target, or an --image registered to the depth)");
   pixels = d.pixels;
-  if (detection) *detection = BaseDetection{on, opt.detector.str(), d.pixels, d.face, d.score};
+  if (detection) {
+    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
+    detection->face = d.face, detection->score = d.score, detection->found = true;
+    detection->ms = ms_since(t0);
+  }
 }
 
 }  // namespace
@@ -129,10 +141,8 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* det
     read_reference_base(opt.base_reference, in.F, in.base);
   }
   if (opt.detects()) {
-    const auto td = Clock::now();
     in.detection.emplace();
     read_view(opt, in.T, in.base, detector, &*in.detection);
-    in.ms_detect = ms_since(td);
   } else {
     read_view(opt, in.T, in.base);
   }
@@ -425,7 +435,7 @@ nlohmann::json detection_json(const Inputs& in) {
     pts.push_back(p);
   }
   return {{"on", d.on}, {"detector", d.detector}, {"score", d.score},
-          {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", in.ms_detect}, {"points", pts}};
+          {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", d.ms}, {"points", pts}};
 }
 
 }  // namespace

@@ -124,6 +124,8 @@ struct SequenceTracker::State {
   std::unique_ptr<TriangleTree> tree;         // a broad phase on F's triangles, for every frame's untangle
   std::unique_ptr<Scheduler> frame_fit;
   std::unique_ptr<Transfer> transfer;
+  std::unique_ptr<Detector> detector;  // where base points are detected
+  PixelBox last_face;                  // the face the detector found last
   PointIndex head;  // F's vertices: which target points are on or near the head
   double reach = 0;
   Similarity pose;  // camera -> F, the last frame's
@@ -164,7 +166,10 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   const auto t0 = Clock::now();
   const int n = frames();
   if (n == 0) throw InputError("the sequence has no frames");
-  if (static_cast<int>(opt_.base_frames.size()) != n)
+  if (!opt_.images.empty() && static_cast<int>(opt_.images.size()) != n)
+    throw InputError("the sequence has " + std::to_string(n) + " depth frames but " + std::to_string(opt_.images.size()) +
+                     " images; they are matched by order");
+  if (!opt_.detects() && static_cast<int>(opt_.base_frames.size()) != n)
     throw InputError("the sequence has " + std::to_string(n) + " depth frames but " +
                      std::to_string(opt_.base_frames.size()) + " base-point files; they are matched by order");
   if (!(opt_.fps > 0)) throw InputError("--fps must be positive");
@@ -178,7 +183,8 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
       throw InputError("--neutral-frame " + std::to_string(opt_.neutral_frame) + " is outside the sequence's frames 0.." +
                        std::to_string(n - 1));
     nj.target = opt_.frames[opt_.neutral_frame];
-    nj.base_target = opt_.base_frames[opt_.neutral_frame];
+    nj.base_target = opt_.detects() ? "detect" : opt_.base_frames[opt_.neutral_frame];
+    if (!opt_.images.empty()) nj.image = opt_.images[opt_.neutral_frame];
   }
   // Build the strategies before the files are read: a bad name fails first.
   SchedulerOptions sched = opt_.job.schedule;
@@ -188,12 +194,14 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   sched.rms_last = false;  // reporting only, and sequence.json does not report it
   s_->frame_fit = std::make_unique<Scheduler>(make_pipeline(registry, opt_.job.pipeline), sched);
   s_->transfer = registry.transfer.create(opt_.job.transfer);
+  if (opt_.detects() || nj.detects()) s_->detector = registry.detector.create(opt_.job.detector);
 
   State& s = *s_;
   const bool smooth = nj.depth.smooth > 0 && extension(nj.target) == ".png";
   JobOptions raw = nj;  // aligned, and told at rest, on the pixels as read
   raw.depth.smooth = 0;
-  s.neutral = load_inputs(raw);
+  s.neutral = load_inputs(raw, nullptr, s.detector.get());
+  if (s.neutral.detection) s.last_face = s.neutral.detection->face;
   if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
     s.raw_surface = neutral_surface(s.neutral);
   }
@@ -363,11 +371,22 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
   auto t0 = Clock::now();
   JobOptions v = opt_.job;
   v.target = opt_.frames[i];
-  v.base_target = opt_.base_frames[i];
+  v.base_target = opt_.detects() ? "detect" : opt_.base_frames[i];
+  if (!opt_.images.empty()) v.image = opt_.images[i];
   Posed f;
   if (!smooth) v.depth.smooth = 0;
   f.b = s.ref_side;
-  read_view(v, f.T, f.b);
+  if (opt_.detects()) {
+    BaseDetection d;
+    d.face = s.last_face;  // the detector looks there first
+    d.missing_ok = true;
+    read_view(v, f.T, f.b, s.detector.get(), &d);
+    if (d.found) s.last_face = d.face;
+    r.detected = d.found;
+    r.ms_detect = d.ms;
+  } else {
+    read_view(v, f.T, f.b);
+  }
   if (f.b.target.rows() != f.b.size())
     input_error(v.base_target, "holds " + std::to_string(f.b.target.rows()) + " base points, but " +
                                    opt_.job.base_reference + " has " + std::to_string(f.b.size()));
@@ -424,7 +443,7 @@ SequenceTracker::Offsets SequenceTracker::fit_frame(int i, FrameReport& r) {
   r = FrameReport{};
   r.index = i;
   r.depth = opt_.frames[i];
-  r.base_points = opt_.base_frames[i];
+  r.base_points = opt_.detects() ? "detected" : opt_.base_frames[i];
   Posed f = pose_frame(i, s.tracking ? opt_.icp : std::max(opt_.icp, opt_.job.neutral_icp), r);
   s.pose = f.pose;
   s.tracking = true;

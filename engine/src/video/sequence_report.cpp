@@ -29,23 +29,26 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
                       {"rest_frames", tracker.rest_frames()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};
   json list = json::array();
-  double load = 0, align = 0, fit = 0, transfer = 0, write = 0;
-  int missing = 0;
+  double load = 0, align = 0, fit = 0, transfer = 0, write = 0, detect = 0;
+  int missing = 0, lost = 0;
   for (const FrameReport& f : frames) {
     list.push_back({{"frame", f.index}, {"depth", f.depth}, {"base_points", f.base_points},
                     {"alignment", alignment_json(f.alignment)},
                     {"base_used", f.base_used.size()}, {"base_missing", f.base_missing},
                     {"target_points", f.target_points}, {"pairs_found", f.pairs_found}, {"pairs_kept", f.pairs_kept},
                     {"untangled", f.untangled}, {"held_back", f.held_back},
-                    {"ms", {{"load", f.ms_load}, {"align", f.ms_align}, {"fit", f.ms_fit},
+                    {"face_found", opt.detects() ? nlohmann::json(f.detected) : nlohmann::json()},
+                    {"ms", {{"load", f.ms_load}, {"detect", f.ms_detect}, {"align", f.ms_align}, {"fit", f.ms_fit},
                             {"transfer", f.ms_transfer}, {"write", f.ms_write}}}});
     load += f.ms_load, align += f.ms_align, fit += f.ms_fit, transfer += f.ms_transfer, write += f.ms_write;
     missing += static_cast<int>(f.base_missing.size());
+    detect += f.ms_detect, lost += opt.detects() && !f.detected;
   }
   j["frames"] = list;
   j["totals"] = {{"frames", frames.size()}, {"base_points_missing", missing},
+                 {"frames_without_face", opt.detects() ? nlohmann::json(lost) : nlohmann::json()},
                  {"frames_per_second", frames.empty() ? 0.0 : 1000.0 * frames.size() / ms_total},
-                 {"ms", {{"neutral", tracker.ms_neutral()}, {"load", load}, {"align", align}, {"fit", fit},
+                 {"ms", {{"neutral", tracker.ms_neutral()}, {"load", load}, {"detect", detect}, {"align", align}, {"fit", fit},
                          {"transfer", transfer}, {"write", write}, {"total", ms_total}}}};
   return j.dump(1) + "\n";
 }

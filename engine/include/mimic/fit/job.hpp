@@ -90,11 +90,14 @@ struct JobOptions {
 
 // The target's base points as a detector found them (JobOptions::detects()).
 struct BaseDetection {
-  std::string on;          // the image they were found in: a file, or "shading of <depth file>"
-  std::string detector;    // its spec
+  std::string on;           // the image they were found in: a file, or "shading of <depth file>"
+  std::string detector;     // its spec
   Eigen::MatrixX2d pixels;  // #L by 2, (u, v); NaN rows: not found
-  PixelBox face;
+  PixelBox face;            // the face found; given to read_view, where to look first (a video's last)
   double score = 0.0;
+  double ms = 0.0;          // the shading (if any) and the detector
+  bool found = false;
+  bool missing_ok = false;  // given to read_view: no face found leaves the points missing, not an error
 };
 
 // Loaded, validated and aligned inputs: T and the base points' r_l are in F's frame.
@@ -105,7 +108,7 @@ struct Inputs {
   AlignmentReport alignment;
   std::vector<std::string> warnings;
   std::optional<BaseDetection> detection;  // where the target's base points were detected
-  double ms_load = 0.0, ms_align = 0.0, ms_detect = 0.0;
+  double ms_load = 0.0, ms_align = 0.0;
 };
 
 // With `reference`, inputs loaded from the same opt.reference and opt.base_reference: F and its

@@ -58,6 +58,11 @@ struct SequenceOptions {
     job.flow_prior = 0.005, job.flow_rounds = 6, job.flow_samples = 6000;
   }
   std::vector<std::string> frames, base_frames;  // a depth image and its base points per frame
+  // base_frames empty: every frame's base points detected (job.detector), on `images` (an
+  // intensity image per frame, registered to its depth) or, with none, on the depth's shading.
+  // A frame whose detection fails goes on with its base points missing.
+  std::vector<std::string> images;
+  bool detects() const { return base_frames.empty(); }
   int neutral_frame = 0;
   double fps = 30.0;
   // Per frame: fit iterations starting from the previous frame's fit (the neutral fit uses
@@ -91,6 +96,8 @@ struct FrameReport {
   int target_points = 0, pairs_found = 0, pairs_kept = 0;
   int untangled = 0, held_back = 0;  // vertices untangle moved, and the guard then held back (summed over its passes)
   double ms_load = 0, ms_align = 0, ms_fit = 0, ms_transfer = 0, ms_write = 0;
+  bool detected = false;  // base points detected, and a face found
+  double ms_detect = 0;   // part of ms_load
 };
 
 class SequenceTracker {

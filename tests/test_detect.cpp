@@ -1,0 +1,114 @@
+// Base points detected, not given: dlib68 on a shading of B's depth or on an image registered to
+// it, in a transfer without --base-target.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <png.h>
+#include <sstream>
+
+#include "helpers.hpp"
+#include "mimic/fit/job.hpp"
+#include "png_writer.hpp"
+
+using namespace mimic;
+using namespace mimic::test;
+
+namespace {
+
+const std::string kCase = "/c01_jaw_open_A-id0_B-id1";
+
+// The case's own base points on T (B_landmarks*.txt, camera frame), projected to pixels: where
+// a perfect detector would put them. NaN where the case has none.
+Eigen::MatrixX2d true_pixels(const std::string& dir, const std::string& sfx) {
+  const auto cam = nlohmann::json::parse(read_file(dir + "/camera.json"));
+  std::istringstream in(read_file(dir + "/B_landmarks" + sfx + ".txt"));
+  Eigen::MatrixX2d px(kBasePointCount, 2);
+  std::string line;
+  int l = 0;
+  while (std::getline(in, line) && l < kBasePointCount) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    int i, vertex, visible;
+    std::string name;
+    double x, y, z;
+    s >> i >> name >> vertex >> visible >> x >> y >> z;
+    px.row(l++) << cam["fx"].get<double>() * x / z + cam["cx"].get<double>(), cam["fy"].get<double>() * y / z + cam["cy"].get<double>();
+  }
+  return px;
+}
+
+std::string transfer_args(const std::string& c, const std::string& out) {
+  return "-q transfer -r " + c + "/A_neutral.obj -t " + c + "/B_expr_depth.png --camera " + c + "/camera.json --base-ref " +
+         c + "/A_landmarks.txt -o " + out;
+}
+
+}  // namespace
+
+TEST_CASE("detect: a shared case's 32 base points are found on the shading of its depth, within a few pixels") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase;
+  auto detector = registry().detector.create(StrategySpec::parse("dlib68"));
+  for (const std::string sfx : {"", "_noisy"}) {
+    JobOptions job;
+    job.reference = c + "/A_neutral.obj";
+    job.target = c + "/B_expr_depth" + sfx + ".png";
+    job.camera = c + "/camera.json";
+    job.base_reference = c + "/A_landmarks.txt";
+    job.depth.smooth = 2;
+    const Inputs in = load_inputs(job, nullptr, detector.get());
+    REQUIRE(in.detection);
+    const Eigen::MatrixX2d truth = true_pixels(c, sfx);
+    std::vector<double> err;
+    for (int l = 0; l < kBasePointCount; ++l)
+      if (truth.row(l).allFinite() && in.detection->pixels.row(l).allFinite())
+        err.push_back((truth.row(l) - in.detection->pixels.row(l)).norm());
+    std::sort(err.begin(), err.end());
+    REQUIRE(err.size() >= 28);
+    const double median = err[err.size() / 2];
+    MESSAGE("c01" << sfx << ": " << err.size() << " points, median " << median << " px, worst " << err.back() << " px");
+    CHECK(median < 6.0);
+    CHECK(in.base.usable_ids().size() >= 28);
+  }
+}
+
+TEST_CASE("detect: a transfer without --base-target detects them, writes them back as a file, and that file gives them again") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir();
+  const auto r = run_mimic(transfer_args(c, dir + "/R.obj"));
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto report = nlohmann::json::parse(read_file(dir + "/R.report.json"));
+  REQUIRE(report.contains("base_points_detected"));
+  CHECK(report["base_points_detected"]["on"] == "shading of " + c + "/B_expr_depth.png");
+  CHECK(report["base_points_detected"]["points"].size() == kBasePointCount);
+  REQUIRE(exists(dir + "/R.base_target.txt"));
+  // Given back, the file is read as pixel base points: the same fit, within a rounding of them.
+  const auto again = run_mimic(transfer_args(c, dir + "/R2.obj") + " --base-target " + dir + "/R.base_target.txt");
+  CAPTURE(again.out);
+  REQUIRE(again.code == 0);
+  const Mesh R = read_mesh(dir + "/R.obj"), R2 = read_mesh(dir + "/R2.obj");
+  CHECK((R.positions() - R2.positions()).rowwise().norm().maxCoeff() < 0.5e-3);
+}
+
+TEST_CASE("detect: an image without a face, or of another size than the depth, is one clear error") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir();
+  write_png(dir + "/blank.png", 640, 480, 8, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 0));
+  expect_error(transfer_args(c, dir + "/R.obj") + " --image " + dir + "/blank.png", dir + "/blank.png: no face found",
+               dir + "/R.obj");
+  write_png(dir + "/small.png", 320, 240, 8, PNG_COLOR_TYPE_GRAY, std::vector<int>(320 * 240, 128));
+  expect_error(transfer_args(c, dir + "/R.obj") + " --image " + dir + "/small.png", "the image is 320x240 but the depth image",
+               dir + "/R.obj");
+  // A wall 70 cm away: no face in its shading either.
+  write_png(dir + "/empty_depth.png", 640, 480, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 700));
+  expect_error("-q transfer -r " + c + "/A_neutral.obj -t " + dir + "/empty_depth.png --camera " + c +
+                   "/camera.json --base-ref " + c + "/A_landmarks.txt -o " + dir + "/R.obj",
+               "no face found in the shading of the depth", dir + "/R.obj");
+}
