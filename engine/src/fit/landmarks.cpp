@@ -121,12 +121,12 @@ MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size
     if (!d.found) continue;
     for (int l = 0; l < kBasePointCount; ++l) {
       // The pixel's surface point; off the mesh (a point on the silhouette), the nearest
-      // covered pixel within 3.
+      // covered pixel within 8 (an ICT eye is a hole in the mesh).
       const int u = static_cast<int>(std::lround(d.pixels(l, 0))), v = static_cast<int>(std::lround(d.pixels(l, 1)));
       Vec3 x = Vec3::Constant(nan);
       double best_d2 = 1e9;
-      for (int dv2 = -3; dv2 <= 3; ++dv2)
-        for (int du2 = -3; du2 <= 3; ++du2)
+      for (int dv2 = -8; dv2 <= 8; ++dv2)
+        for (int du2 = -8; du2 <= 8; ++du2)
           if (r.covered(u + du2, v + dv2) && du2 * du2 + dv2 * dv2 < best_d2)
             best_d2 = du2 * du2 + dv2 * dv2, x = r.surface_point(u + du2, v + dv2);
       if (!x.allFinite()) continue;
