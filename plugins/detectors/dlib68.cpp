@@ -154,7 +154,7 @@ StrategyInfo<Detector> dlib68_info() {
           {{"model", ParamType::Text, kDefaultModel, "the shape predictor model file (dlib's format, 68 points)", {}},
            {"upsample", ParamType::Int, "1", "times the image is doubled before the face search (0-2): faces under 80 px need it", {}},
            {"redetect", ParamType::Int, "10", "a video's frames between face searches: the predictor follows the last face in between", {}},
-           {"threshold", ParamType::Double, "0", "the face detector's score threshold; lower finds more faces, and more wrong ones", {}}},
+           {"threshold", ParamType::Double, "-0.6", "the face detector's score threshold (the best face above it is taken); lower finds more faces in a shading, and more wrong ones", {}}},
           [](const Params& p) { return std::make_unique<Dlib68>(p); }};
 }
 
