@@ -122,6 +122,8 @@ int main(int argc, char** argv) {
   cli::Globals g;
   CLI::App app{"mimic: put the expression seen in a depth image of person B onto person A's face mesh"};
   app.require_subcommand(1);
+  // MIMIC_VERSION is CMake's project version (CMakeLists.txt, project()).
+  app.set_version_flag("--version", std::string("mimic ") + MIMIC_VERSION, "print mimic's version and exit");
   cli::add_global_options(app, g);
   std::vector<std::string> plugins;
   app.add_option("--plugin", plugins,
@@ -147,8 +149,12 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "mimic: " << e.what() << "\n";
+    // A word it does not know is named first: CLI11 would report what it missed because of it.
+    const std::string wrong = cli::misspelt_word(app, argc, argv);
+    std::cerr << "mimic: " << (wrong.empty() ? std::string(e.what()) : wrong) << "\n";
     std::cerr << "run 'mimic --help' or 'mimic <command> --help' for usage\n";
     return 2;
   }
