@@ -71,11 +71,18 @@ class Dlib68 final : public Detector {
         return d;
       }
       shape = predictor_(img, face);
+      // The predictor from boxes 10% larger and smaller and a tenth of the face higher and
+      // lower: the caller picks (Detection::alternatives).
+      for (double s : {0.9, 1.0, 1.1})
+        for (double dv : {-0.1, 0.0, 0.1}) {
+          if (s == 1.0 && dv == 0.0) continue;
+          const dlib::drectangle b = dlib::centered_rect(dlib::center(face) + dlib::dpoint(0, dv * face.height()),
+                                                         s * face.width(), s * face.height());
+          d.alternatives.push_back(points(predictor_(img, dlib::rectangle(std::lround(b.left()), std::lround(b.top()),
+                                                                          std::lround(b.right()), std::lround(b.bottom())))));
+        }
     }
-    for (int l = 0; l < kBasePointCount; ++l) {
-      const dlib::point p = shape.part(ibug_index(l));
-      d.pixels.row(l) << static_cast<double>(p.x()), static_cast<double>(p.y());
-    }
+    d.pixels = points(shape);
     last_size_ = spread(shape);
     // The next frame's face: this one's box, moved with the points' centre.
     const dlib::point c = centre(shape);
@@ -118,6 +125,13 @@ class Dlib68 final : public Detector {
     score_ = found[best].first;
     tracked_ = 0;
     return true;
+  }
+
+  // mimic's 32 of the predictor's 68, #32 by 2.
+  static Eigen::MatrixX2d points(const dlib::full_object_detection& s) {
+    Eigen::MatrixX2d px(kBasePointCount, 2);
+    for (int l = 0; l < kBasePointCount; ++l) px.row(l) << double(s.part(ibug_index(l)).x()), double(s.part(ibug_index(l)).y());
+    return px;
   }
 
   // The points' RMS distance from their centre, pixels: the face's size.

@@ -12,6 +12,7 @@
 
 #include "mimic/core/error.hpp"
 #include "mimic/fit/guard.hpp"
+#include "fit/detect_detail.hpp"
 #include "fit/report_json.hpp"
 
 namespace mimic {
@@ -38,52 +39,7 @@ std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& s
 }
 
 
-namespace {
-
-// The target's base points found by `detector` in opt.image, or in a shading of `depth`, as
-// pixels (#L by 2) in `pixels`, L being the reference side's count.
-void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Camera& cam, const BasePoints& base,
-                        Detector* detector, Eigen::MatrixX2d& pixels, BaseDetection* detection) {
-  if (!detector) throw std::logic_error("read_view: base points to detect and no detector");
-  if (base.size() != kBasePointCount)
-    input_error(opt.base_reference, "has " + std::to_string(base.size()) + " base points; detected base points are the " +
-                                        std::to_string(kBasePointCount) + " of the iBUG markup in mimic's order "
-                                        "(give --base-target, or a --base-ref of those 32)");
-  const auto t0 = Clock::now();
-  GreyImage grey;
-  std::string on;
-  if (!opt.image.empty()) {
-    grey = read_grey_png(opt.image);
-    if (grey.width != depth.width || grey.height != depth.height)
-      input_error(opt.image, "the image is " + std::to_string(grey.width) + "x" + std::to_string(grey.height) +
-                                 " but the depth image " + opt.target + " is " + std::to_string(depth.width) + "x" +
-                                 std::to_string(depth.height) + ": an image registered to the depth has its size");
-    on = opt.image;
-  } else {
-    grey = depth_shading(depth, cam);
-    on = "shading of " + opt.target;
-  }
-  const Detection d = detector->detect(grey, detection ? detection->face : PixelBox{});
-  if (!d.found && detection && detection->missing_ok) {
-    pixels = d.pixels;
-    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
-    detection->found = false;
-    detection->ms = ms_since(t0);
-    return;
-  }
-  if (!d.found)
-    input_error(opt.image.empty() ? opt.target : opt.image,
-                "no face found in " + (opt.image.empty() ? std::string("the shading of the depth") : std::string("the image")) +
-                    " (give --base-target, or an --image registered to the depth)");
-  pixels = d.pixels;
-  if (detection) {
-    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
-    detection->face = d.face, detection->score = d.score, detection->found = true;
-    detection->ms = ms_since(t0);
-  }
-}
-
-}  // namespace
+using namespace fit_detail;
 
 void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* detector, BaseDetection* detection) {
   const bool depth = extension(opt.target) == ".png";
@@ -404,41 +360,6 @@ nlohmann::json iterations_json(const TransferResult& result, const std::vector<s
 
 }  // namespace
 
-namespace {
-
-// "u v" a line, in the base points' order, NaN where none was found: the pixels a depth
-// target's base-point file may give (read_target_base).
-std::string detected_base_file(const Inputs& in) {
-  const BaseDetection& d = *in.detection;
-  std::string s = "# base points detected by " + d.detector + " in " + d.on + "\n# u v (pixels), one line a base point: ";
-  s += "correct a line and give the file back with --base-target\n";
-  char line[96];
-  for (int l = 0; l < d.pixels.rows(); ++l) {
-    if (d.pixels.row(l).allFinite())
-      std::snprintf(line, sizeof line, "%.2f %.2f", d.pixels(l, 0), d.pixels(l, 1));
-    else
-      std::snprintf(line, sizeof line, "nan nan");
-    s += std::string(line) + "  # " + (l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : "") + "\n";
-  }
-  return s;
-}
-
-// Where and what the detector found: each point as a pixel and in F's frame (null where missing).
-nlohmann::json detection_json(const Inputs& in) {
-  const BaseDetection& d = *in.detection;
-  nlohmann::json pts = nlohmann::json::array();
-  for (int l = 0; l < d.pixels.rows(); ++l) {
-    nlohmann::json p = {{"name", l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : ""}};
-    if (d.pixels.row(l).allFinite()) p["pixel"] = {d.pixels(l, 0), d.pixels(l, 1)};
-    if (l < in.base.target.rows() && in.base.target.row(l).allFinite())
-      p["point"] = {in.base.target(l, 0), in.base.target(l, 1), in.base.target(l, 2)};
-    pts.push_back(p);
-  }
-  return {{"on", d.on}, {"detector", d.detector}, {"score", d.score},
-          {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", d.ms}, {"points", pts}};
-}
-
-}  // namespace
 
 void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
                  const Inputs* neutral, const JobResult& job) {

@@ -26,6 +26,10 @@ struct Detection {
   PixelBox face;       // the face the points were fitted in
   double score = 0.0;  // the face detector's confidence, detector-specific
   bool found = false;
+  // Other fits of the points (each #32 by 2), from boxes about the face's: a predictor that
+  // starts from a box a little off can land a whole contour off, and the caller, who knows the
+  // depth and F's base points, picks the one whose 3D shape is most like a face's (may be empty).
+  std::vector<Eigen::MatrixX2d> alternatives;
 };
 
 class Detector {

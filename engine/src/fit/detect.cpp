@@ -1,0 +1,115 @@
+// fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
+// This file: a job's base points found by a detector, and what it writes of them.
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "fit/detect_detail.hpp"
+#include "mimic/core/error.hpp"
+#include "mimic/fit/align.hpp"
+
+namespace mimic::fit_detail {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Of the detection's fits (its points and its alternatives), the one whose points, looked up in
+// the depth, F's base points fit best by a similarity: B's face is not A's, but it is a face, and
+// a fit with a contour on the neck or the cheek is not one. The RMS over the points both have,
+// after the best similarity, in F's units.
+Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, const Camera& cam, const BasePoints& base) {
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::MatrixX2d chosen = d.pixels;
+  std::vector<const Eigen::MatrixX2d*> fits{&d.pixels};
+  for (const auto& a : d.alternatives) fits.push_back(&a);
+  for (const Eigen::MatrixX2d* px : fits) {
+    std::vector<int> rows;
+    Points at(px->rows(), 3);
+    for (int l = 0; l < px->rows() && l < base.size(); ++l) {
+      at.row(l) = depth_pixel_point(depth, cam, (*px)(l, 0), (*px)(l, 1)).transpose();
+      if (at.row(l).allFinite() && base.ref_anchor.row(l).allFinite()) rows.push_back(l);
+    }
+    if (rows.size() < 8) continue;
+    const Points src = at(rows, Eigen::all), dst = base.ref_anchor(rows, Eigen::all);
+    const double rms = residual_rms(umeyama(src, dst, true), src, dst);
+    if (rms < best) best = rms, chosen = *px;
+  }
+  return chosen;
+}
+}  // namespace
+
+void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Camera& cam, const BasePoints& base,
+                        Detector* detector, Eigen::MatrixX2d& pixels, BaseDetection* detection) {
+  if (!detector) throw std::logic_error("read_view: base points to detect and no detector");
+  if (base.size() != kBasePointCount)
+    input_error(opt.base_reference, "has " + std::to_string(base.size()) + " base points; detected base points are the " +
+                                        std::to_string(kBasePointCount) + " of the iBUG markup in mimic's order "
+                                        "(give --base-target, or a --base-ref of those 32)");
+  const auto t0 = Clock::now();
+  GreyImage grey;
+  std::string on;
+  if (!opt.image.empty()) {
+    grey = read_grey_png(opt.image);
+    if (grey.width != depth.width || grey.height != depth.height)
+      input_error(opt.image, "the image is " + std::to_string(grey.width) + "x" + std::to_string(grey.height) +
+                                 " but the depth image " + opt.target + " is " + std::to_string(depth.width) + "x" +
+                                 std::to_string(depth.height) + ": an image registered to the depth has its size");
+    on = opt.image;
+  } else {
+    grey = depth_shading(depth, cam);
+    on = "shading of " + opt.target;
+  }
+  Detection d = detector->detect(grey, detection ? detection->face : PixelBox{});
+  if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);
+  if (!d.found && detection && detection->missing_ok) {
+    pixels = d.pixels;
+    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
+    detection->found = false;
+    detection->ms = ms_since(t0);
+    return;
+  }
+  if (!d.found)
+    input_error(opt.image.empty() ? opt.target : opt.image,
+                "no face found in " + (opt.image.empty() ? std::string("the shading of the depth") : std::string("the image")) +
+                    " (give --base-target, or an --image registered to the depth)");
+  pixels = d.pixels;
+  if (detection) {
+    detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
+    detection->face = d.face, detection->score = d.score, detection->found = true;
+    detection->ms = ms_since(t0);
+  }
+}
+
+std::string detected_base_file(const Inputs& in) {
+  const BaseDetection& d = *in.detection;
+  std::string s = "# base points detected by " + d.detector + " in " + d.on + "\n# u v (pixels), one line a base point: ";
+  s += "correct a line and give the file back with --base-target\n";
+  char line[96];
+  for (int l = 0; l < d.pixels.rows(); ++l) {
+    if (d.pixels.row(l).allFinite())
+      std::snprintf(line, sizeof line, "%.2f %.2f", d.pixels(l, 0), d.pixels(l, 1));
+    else
+      std::snprintf(line, sizeof line, "nan nan");
+    s += std::string(line) + "  # " + (l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : "") + "\n";
+  }
+  return s;
+}
+
+nlohmann::json detection_json(const Inputs& in) {
+  const BaseDetection& d = *in.detection;
+  nlohmann::json pts = nlohmann::json::array();
+  for (int l = 0; l < d.pixels.rows(); ++l) {
+    nlohmann::json p = {{"name", l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : ""}};
+    if (d.pixels.row(l).allFinite()) p["pixel"] = {d.pixels(l, 0), d.pixels(l, 1)};
+    if (l < in.base.target.rows() && in.base.target.row(l).allFinite())
+      p["point"] = {in.base.target(l, 0), in.base.target(l, 1), in.base.target(l, 2)};
+    pts.push_back(p);
+  }
+  return {{"on", d.on}, {"detector", d.detector}, {"score", d.score},
+          {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", d.ms}, {"points", pts}};
+}
+
+}  // namespace mimic::fit_detail
