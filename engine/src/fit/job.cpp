@@ -4,6 +4,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 
 #include "mimic/core/error.hpp"
 #include "mimic/fit/guard.hpp"
+#include "fit/detect_detail.hpp"
 #include "fit/report_json.hpp"
 
 namespace mimic {
@@ -37,7 +39,9 @@ std::vector<int> alignment_base_ids(const BasePoints& base, const std::string& s
 }
 
 
-void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
+using namespace fit_detail;
+
+void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* detector, BaseDetection* detection) {
   const bool depth = extension(opt.target) == ".png";
   DepthImage image;
   Camera cam;
@@ -52,15 +56,27 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
     T = read_target(opt.target);
   }
   Eigen::MatrixX2d pixels;
-  read_target_base(opt.base_target, base, depth ? &pixels : nullptr);
+  if (opt.detects()) {
+    if (!depth) input_error(opt.target, "base points can be detected in a depth image (.png) only; give --base-target");
+    detect_base_points(opt, image, cam, base, detector, pixels, detection);
+    base.target.setConstant(pixels.rows(), 3, std::numeric_limits<double>::quiet_NaN());
+    if (base.names.size() != size_t(base.size())) base.names.resize(base.size());
+    for (int l = 0; l < base.size(); ++l)
+      if (base.names[l].empty()) base.names[l] = base_point_names()[l];
+  } else {
+    read_target_base(opt.base_target, base, depth ? &pixels : nullptr);
+  }
   if (depth)
     for (int l = 0; l < pixels.rows(); ++l) {
       if (!pixels.row(l).allFinite()) continue;
       const double u = pixels(l, 0), v = pixels(l, 1);
-      if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5)
+      // A detector's point off the image is a point not found; a file's is the user's mistake.
+      if (u < -0.5 || v < -0.5 || u > cam.width - 0.5 || v > cam.height - 0.5) {
+        if (opt.detects()) continue;
         input_error(opt.base_target, "base point " + std::to_string(l) + ": pixel (" + std::to_string(u) + ", " +
                                          std::to_string(v) + ") is outside the " + std::to_string(cam.width) + "x" +
                                          std::to_string(cam.height) + " image");
+      }
       if (l < base.target.rows()) base.target.row(l) = depth_pixel_point(image, cam, u, v).transpose();
     }
   // On a denoised depth image the base points take its depth too: a detector's point, or the
@@ -68,7 +84,7 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base) {
   if (depth && opt.depth.smooth > 0) onto_depth_surface(T, cam, base.target);
 }
 
-Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* detector) {
   const auto t0 = Clock::now();
   Inputs in;
   if (reference) {
@@ -80,14 +96,21 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
     in.F = read_mesh(opt.reference);
     read_reference_base(opt.base_reference, in.F, in.base);
   }
-  read_view(opt, in.T, in.base);
+  if (opt.detects()) {
+    in.detection.emplace();
+    read_view(opt, in.T, in.base, detector, &*in.detection);
+  } else {
+    read_view(opt, in.T, in.base);
+  }
   for (int l = 0; l < in.base.size(); ++l)
     if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
       in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +
                             " is not on a vertex; it is a fixed anchor and is not constrained");
-  in.base.validate(opt.base_reference, opt.base_target, &in.warnings);
+  // What the messages call the target's base points: their file, or where they were found.
+  const std::string base_target = in.detection ? "the base points detected in " + in.detection->on : opt.base_target;
+  in.base.validate(opt.base_reference, base_target, &in.warnings);
   // A rigid alignment keeps T's scale, so a mesh in mm and a target in m would fit nothing.
-  if (opt.align != "similarity") in.base.check_scale(opt.base_reference, opt.base_target);
+  if (opt.align != "similarity") in.base.check_scale(opt.base_reference, base_target);
   in.ms_load = ms_since(t0);
 
   const auto t1 = Clock::now();
@@ -118,7 +141,7 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference) {
       if (in.base.target.row(l).allFinite()) in.base.target.row(l) = S.apply(in.base.target.row(l).transpose()).transpose();
   }
   if (in.alignment.inliers < in.alignment.pairs)
-    in.warnings.push_back(opt.base_target + ": alignment treated " +
+    in.warnings.push_back(base_target + ": alignment treated " +
                           std::to_string(in.alignment.pairs - in.alignment.inliers) + " base point(s) as outliers");
   in.ms_align = ms_since(t1);
   return in;
@@ -189,6 +212,7 @@ JobOptions JobOptions::neutral_view() const {
   JobOptions o = *this;
   o.target = target_neutral;
   o.base_target = base_target_neutral;
+  o.image = image_neutral;
   if (!camera_neutral.empty()) o.camera = camera_neutral;
   o.target_neutral.clear();
   return o;
@@ -336,6 +360,7 @@ nlohmann::json iterations_json(const TransferResult& result, const std::vector<s
 
 }  // namespace
 
+
 void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& opt, const Inputs& in,
                  const Inputs* neutral, const JobResult& job) {
   const TransferResult& result = job.fit;
@@ -366,6 +391,9 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   for (int j = 0; j < in.T.size(); ++j)
     if (!listed[j]) corr += std::to_string(j) + ",-1,,no_candidate\n";
   batch.text(base + ".correspondence.csv", corr);
+  // Detected base points as a file a user can correct and give back (--base-target FILE).
+  for (const auto& [view, inputs] : {std::pair{"base_target", &in}, std::pair{"base_target_neutral", neutral}})
+    if (inputs && inputs->detection) batch.text(base + "." + view + ".txt", detected_base_file(*inputs));
 
   std::string disp = "vertex,dx,dy,dz\n";
   const Points P0 = in.F.positions();
@@ -394,12 +422,14 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
                    {"relax", opt.schedule.relax}, {"step", opt.schedule.step}, {"pull", opt.schedule.pull},
                    {"guard", opt.schedule.guard}, {"guard_once", opt.schedule.guard && opt.schedule.guard_once}};
   j["alignment"] = alignment_json(in.alignment);
+  if (in.detection) j["base_points_detected"] = detection_json(in);
   j["warnings"] = in.warnings;
   json ms = {{"load", in.ms_load}, {"align", in.ms_align}};
   if (job.neutral_fit) {
     json nt = {{"target", opt.target_neutral}, {"base_target", opt.base_target_neutral},
                {"pipeline", opt.neutral_pipeline().str()},
                {"target_points", neutral->T.size()}, {"alignment", alignment_json(neutral->alignment)},
+               {"base_points_detected", neutral->detection ? detection_json(*neutral) : nlohmann::json()},
                {"warnings", neutral->warnings}};
     nt["iterations"] = iterations_json(*job.neutral_fit, fnames, ms);
     j["neutral_fit"] = nt;
