@@ -148,12 +148,14 @@ const char* color_name(int type) {
   }
 }
 
-}  // namespace
+[[noreturn]] void corrupt_png(const std::string& path, const PngRead& r) {
+  input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")");
+}
 
-DepthImage read_depth_png(const std::string& path) {
-  PngRead r;
+// Opens `path` (a `what`: "depth image", "image") as a PNG and reads its header into `r`.
+void open_png(const std::string& path, const char* what, PngRead& r) {
   r.file = std::fopen(path.c_str(), "rb");
-  if (!r.file) input_error(path, "cannot open depth image (missing or unreadable)");
+  if (!r.file) input_error(path, std::string("cannot open ") + what + " (missing or unreadable)");
   png_byte sig[8];
   if (std::fread(sig, 1, 8, r.file) != 8 || png_sig_cmp(sig, 0, 8) != 0) input_error(path, "not a PNG file");
   // The size, straight from IHDR (length, "IHDR", width, height, big-endian), before libpng:
@@ -163,14 +165,19 @@ DepthImage read_depth_png(const std::string& path) {
   if (std::fread(ihdr, 1, 16, r.file) == 16 && std::memcmp(ihdr + 4, "IHDR", 4) == 0)
     check_size(path, png_get_uint_32(ihdr + 8), png_get_uint_32(ihdr + 12));
   std::fseek(r.file, 8, SEEK_SET);
-
   r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r, on_png_error, on_png_warning);
   if (r.png) r.info = png_create_info_struct(r.png);
   if (!r.png || !r.info) throw std::bad_alloc();
-  auto corrupt = [&] { input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")"); };
-  if (!png_read_header(r)) corrupt();
-
+  if (!png_read_header(r)) corrupt_png(path, r);
   check_size(path, r.width, r.height);
+}
+
+}  // namespace
+
+DepthImage read_depth_png(const std::string& path) {
+  PngRead r;
+  open_png(path, "depth image", r);
+  auto corrupt = [&] { corrupt_png(path, r); };
   if (r.bit_depth != 16 || r.color_type != PNG_COLOR_TYPE_GRAY)
     input_error(path, "a depth image must be a 16-bit single-channel (grayscale) PNG; this one is " +
                           std::to_string(r.bit_depth) + "-bit " + color_name(r.color_type));
@@ -218,20 +225,8 @@ bool png_to_grey(PngRead& r, bool keep16) {
 
 GreyImage read_grey_png(const std::string& path) {
   PngRead r;
-  r.file = std::fopen(path.c_str(), "rb");
-  if (!r.file) input_error(path, "cannot open image (missing or unreadable)");
-  png_byte sig[8];
-  if (std::fread(sig, 1, 8, r.file) != 8 || png_sig_cmp(sig, 0, 8) != 0) input_error(path, "not a PNG file");
-  png_byte ihdr[16];
-  if (std::fread(ihdr, 1, 16, r.file) == 16 && std::memcmp(ihdr + 4, "IHDR", 4) == 0)
-    check_size(path, png_get_uint_32(ihdr + 8), png_get_uint_32(ihdr + 12));
-  std::fseek(r.file, 8, SEEK_SET);
-  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r, on_png_error, on_png_warning);
-  if (r.png) r.info = png_create_info_struct(r.png);
-  if (!r.png || !r.info) throw std::bad_alloc();
-  auto corrupt = [&] { input_error(path, std::string("corrupt or truncated PNG (libpng: ") + r.error + ")"); };
-  if (!png_read_header(r)) corrupt();
-  check_size(path, r.width, r.height);
+  open_png(path, "image", r);
+  auto corrupt = [&] { corrupt_png(path, r); };
   const bool grey16 = r.bit_depth == 16 && !(r.color_type & PNG_COLOR_MASK_COLOR);
   if (!png_to_grey(r, grey16)) corrupt();
   const int W = static_cast<int>(r.width), H = static_cast<int>(r.height);
