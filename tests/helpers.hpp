@@ -17,6 +17,7 @@
 #include "mimic/core/error.hpp"
 #include "mimic/geometry/mesh.hpp"
 #include "mimic/geometry/target.hpp"
+#include "mimic/io/depth_image.hpp"
 
 namespace mimic::test {
 
@@ -189,6 +190,26 @@ struct GridCase {
 inline std::string shared_path(const std::string& rel) { return std::string(MIMIC_SHARED_DIR) + "/" + rel; }
 // The shared face cases; a test reading them starts with MIMIC_REQUIRE_SHARED(faces).
 inline std::string shared_faces() { return shared_path("data/faces"); }
+
+// A shared case's target base points (`dir`/B_landmarks<sfx>.txt, camera frame, visible or not)
+// projected into its depth image by its camera.json: where a perfect detector puts them, #L by 2.
+inline Eigen::MatrixX2d projected_base_points(const std::string& dir, const std::string& sfx = "") {
+  const Camera cam = read_camera(dir + "/camera.json");
+  std::ifstream in(dir + "/B_landmarks" + sfx + ".txt");
+  std::vector<Eigen::Vector2d> px;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    int i, vertex, visible;
+    std::string name;
+    double x, y, z;
+    s >> i >> name >> vertex >> visible >> x >> y >> z;
+    px.emplace_back(cam.fx * x / z + cam.cx, cam.fy * y / z + cam.cy);
+  }
+  Eigen::MatrixX2d out(px.size(), 2);
+  for (size_t l = 0; l < px.size(); ++l) out.row(l) = px[l].transpose();
+  return out;
+}
 
 // `mimic sequence` options for `count` frames of the shared video from frame `first` on (noisy
 // depth, `bases` base points: clean, noisy or detector), read from list files written into `dir`;

@@ -8,7 +8,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <png.h>
-#include <sstream>
 
 #include "helpers.hpp"
 #include "mimic/fit/job.hpp"
@@ -20,26 +19,6 @@ using namespace mimic::test;
 namespace {
 
 const std::string kCase = "/c01_jaw_open_A-id0_B-id1";
-
-// The case's own base points on T (B_landmarks*.txt, camera frame), projected to pixels: where
-// a perfect detector would put them. NaN where the case has none.
-Eigen::MatrixX2d true_pixels(const std::string& dir, const std::string& sfx) {
-  const auto cam = nlohmann::json::parse(read_file(dir + "/camera.json"));
-  std::istringstream in(read_file(dir + "/B_landmarks" + sfx + ".txt"));
-  Eigen::MatrixX2d px(kBasePointCount, 2);
-  std::string line;
-  int l = 0;
-  while (std::getline(in, line) && l < kBasePointCount) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream s(line);
-    int i, vertex, visible;
-    std::string name;
-    double x, y, z;
-    s >> i >> name >> vertex >> visible >> x >> y >> z;
-    px.row(l++) << cam["fx"].get<double>() * x / z + cam["cx"].get<double>(), cam["fy"].get<double>() * y / z + cam["cy"].get<double>();
-  }
-  return px;
-}
 
 std::string transfer_args(const std::string& c, const std::string& out) {
   return "-q transfer -r " + c + "/A_neutral.obj -t " + c + "/B_expr_depth.png --camera " + c + "/camera.json --base-ref " +
@@ -62,7 +41,7 @@ TEST_CASE("detect: a shared case's 32 base points are found on the shading of it
     job.depth.smooth = 2;
     const Inputs in = load_inputs(job, nullptr, detector.get());
     REQUIRE(in.detection);
-    const Eigen::MatrixX2d truth = true_pixels(c, sfx);
+    const Eigen::MatrixX2d truth = projected_base_points(c, sfx);
     std::vector<double> err;
     for (int l = 0; l < kBasePointCount; ++l)
       if (truth.row(l).allFinite() && in.detection->pixels.row(l).allFinite())

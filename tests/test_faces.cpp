@@ -122,19 +122,11 @@ TEST_CASE("faces: bad depth inputs give one clear message and exit 2") {
 TEST_CASE("faces: base points as pixels are looked up in the depth image") {
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
-  // The shared B landmarks, projected to pixels with the case's camera (fx = fy = 525).
+  // The shared B landmarks, projected to pixels with the case's camera.
   const std::string c = faces + kCase, d = temp_dir();
-  std::ifstream in(c + "/B_landmarks.txt");
-  std::string line, pixels;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream s(line);
-    int i, v, vis;
-    std::string name;
-    double x, y, z;
-    s >> i >> name >> v >> vis >> x >> y >> z;
-    pixels += std::to_string(525 * x / z + 319.5) + " " + std::to_string(525 * y / z + 239.5) + "\n";
-  }
+  const Eigen::MatrixX2d px = projected_base_points(c);
+  std::string pixels;
+  for (int l = 0; l < px.rows(); ++l) pixels += std::to_string(px(l, 0)) + " " + std::to_string(px(l, 1)) + "\n";
   write_file(d + "/pixels.txt", pixels);
   auto run = [&](const std::string& name, const std::string& base_target) {
     const auto r = run_mimic(transfer_args(c, d + "/" + name + ".obj", c + "/B_expr_depth.png", c + "/camera.json",

@@ -96,12 +96,7 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* det
     in.F = read_mesh(opt.reference);
     read_reference_base(opt.base_reference, in.F, in.base);
   }
-  if (opt.detects()) {
-    in.detection.emplace();
-    read_view(opt, in.T, in.base, detector, &*in.detection);
-  } else {
-    read_view(opt, in.T, in.base);
-  }
+  read_view(opt, in.T, in.base, detector, opt.detects() ? &in.detection.emplace() : nullptr);
   for (int l = 0; l < in.base.size(); ++l)
     if (in.base.ref_vertex[l] < 0 && in.base.ref_anchor.row(l).allFinite())
       in.warnings.push_back(opt.base_reference + ": base point " + std::to_string(l) +

@@ -72,6 +72,10 @@ void whole(const std::string& path, const std::vector<Row>& rows, size_t l, cons
     input_error(path, where(rows, l) + ": '" + s + "' is not a whole number, and the line's " + what + " is one");
 }
 
+// The end of the message for a line shaped like the other side's file: `what` it looks like.
+std::string swapped(const std::string& what) {
+  return "; its " + what + ": are --base-ref and --base-target swapped? --base-ref is F's, --base-target T's";
+}
 }  // namespace
 
 void read_reference_base(const std::string& path, const Mesh& F, BasePoints& out) {
@@ -108,12 +112,9 @@ void read_reference_base(const std::string& path, const Mesh& F, BasePoints& out
       if (v >= 0) out.ref_vertex[l] = v, out.ref_anchor.row(l) = P.row(v);
     } else {
       input_error(path, where(rows, l) + ": expected 'i name vertex x y z', 'x y z' or a vertex id" +
-                            (r.size() == 7 || r.size() == 2
-                                 ? std::string("; its ") + (r.size() == 7 ? "7 words are a target's base point "
-                                                                            "('i name vertex visible x y z')"
-                                                                          : "2 words are a target's pixel 'u v'") +
-                                       ": are --base-ref and --base-target swapped? --base-ref is F's, --base-target T's"
-                                 : std::string()));
+                            (r.size() == 7   ? swapped("7 words are a target's base point ('i name vertex visible x y z')")
+                             : r.size() == 2 ? swapped("2 words are a target's pixel 'u v'")
+                                             : std::string()));
     }
   }
 }
@@ -142,12 +143,9 @@ void read_target_base(const std::string& path, BasePoints& out, Eigen::MatrixX2d
     } else {
       input_error(path, where(rows, l) + ": expected 'i name vertex visible x y z'" +
                             std::string(pixels ? ", 'x y z' or a pixel 'u v'" : " or 'x y z'") +
-                            (r.size() == 6 || r.size() == 1
-                                 ? std::string("; its ") + (r.size() == 6 ? "6 words are a reference's base point "
-                                                                            "('i name vertex x y z')"
-                                                                          : "one word is a reference's vertex id") +
-                                       ": are --base-ref and --base-target swapped? --base-ref is F's, --base-target T's"
-                                 : std::string()));
+                            (r.size() == 6   ? swapped("6 words are a reference's base point ('i name vertex x y z')")
+                             : r.size() == 1 ? swapped("one word is a reference's vertex id")
+                                             : std::string()));
     }
   }
 }
