@@ -316,7 +316,9 @@ Command add_bench(CLI::App& app, Globals& g) {
             args.insert(args.end(), {"--target-neutral", dir + "/B_neutral_depth.png", "--base-target-neutral",
                                      base_neutral, "--transfer", t, "--flow-spacing", std::to_string(st->flow.flow_spacing),
                                      "--flow-prior", std::to_string(st->flow.flow_prior), "--flow-rounds",
-                                     std::to_string(st->flow.flow_rounds)});
+                                     std::to_string(st->flow.flow_rounds), "--gate",
+                                     std::to_string(st->flow.gate.still) + "," + std::to_string(st->flow.gate.moved),
+                                     "--gate-rings", std::to_string(st->flow.gate.rings)});
           if (t != "fit" && !plan.neutral_deformation.name.empty())
             args.insert(args.end(), {"--neutral-deform", plan.neutral_deformation.str()});
           if (!so.guard) args.push_back("--no-guard");
@@ -386,7 +388,8 @@ Command add_bench(CLI::App& app, Globals& g) {
           {"radius", so.radius}, {"radius_edges", so.radius_edges}, {"edge_unit", so.edge_unit}, {"relax", so.relax}, {"step", so.step},
           {"pull", so.pull}, {"guard", so.guard}, {"guard_once", so.guard && so.guard_once}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
           {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed},
-          {"flow_spacing", st->flow.flow_spacing}, {"flow_prior", st->flow.flow_prior}, {"flow_rounds", st->flow.flow_rounds}};
+          {"flow_spacing", st->flow.flow_spacing}, {"flow_prior", st->flow.flow_prior}, {"flow_rounds", st->flow.flow_rounds},
+          {"gate", {st->flow.gate.still, st->flow.gate.moved}}, {"gate_rings", st->flow.gate.rings}};
     };
     const nlohmann::json settings = settings_of(given);
     std::map<std::string, std::pair<std::string, nlohmann::json>> planned;  // pipeline as given -> as run

@@ -185,6 +185,21 @@ std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job) {
               ->capture_default_str(),
           cmd.add_option("--flow-rounds", job.flow_rounds, "point-to-plane rounds of the flow per expression")
               ->check(kPositive)
+              ->capture_default_str(),
+          cmd.add_option_function<std::vector<double>>(
+                 "--gate",
+                 [&job](const std::vector<double>& v) {
+                   if (v[0] < 0 || v[1] <= v[0])
+                     throw CLI::ValidationError("--gate", "wants STILL,MOVED with 0 <= STILL < MOVED");
+                   job.gate.still = v[0], job.gate.moved = v[1];
+                 },
+                 "two fits: keep the transfer only where B's depth moved: unchanged within STILL point spacings of "
+                 "the neutral view's surface, moved from MOVED on (0,MOVED: off)")
+              ->expected(2)
+              ->delimiter(',')
+              ->default_str(std::to_string(job.gate.still) + "," + std::to_string(job.gate.moved)),
+          cmd.add_option("--gate-rings", job.gate.rings, "rings of F the moved region grows by")
+              ->check(kNonNegative)
               ->capture_default_str()};
 }
 
@@ -310,6 +325,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
     if (job.has_neutral()) {
       neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view(), &in, detector.get()));
       align_to_neutral(in, *neutral, job);
+      merge_unmoved_detections(in, *neutral);
     }
     auto describe = [&](const Inputs& x, const char* what) {
       if (g.quiet) return;

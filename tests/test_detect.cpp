@@ -64,7 +64,7 @@ TEST_CASE("detect: a transfer without --base-target detects them, writes them ba
   REQUIRE(r.code == 0);
   const auto report = nlohmann::json::parse(read_file(dir + "/R.report.json"));
   REQUIRE(report.contains("base_points_detected"));
-  CHECK(report["base_points_detected"]["on"] == "shading of " + c + "/B_expr_depth.png");
+  CHECK(report["base_points_detected"]["on"] == "views of " + c + "/B_expr_depth.png");
   CHECK(report["base_points_detected"]["points"].size() == kBasePointCount);
   REQUIRE(exists(dir + "/R.base_target.txt"));
   // Given back, the file is read as pixel base points: the same fit, within a rounding of them.
@@ -90,4 +90,25 @@ TEST_CASE("detect: an image without a face, or of another size than the depth, i
   expect_error("-q transfer -r " + c + "/A_neutral.obj -t " + dir + "/empty_depth.png --camera " + c +
                    "/camera.json --base-ref " + c + "/A_landmarks.txt -o " + dir + "/R.obj",
                "no face found in the shading of the depth", dir + "/R.obj");
+}
+
+TEST_CASE("detect: two fits with both views' points detected make the unmoved points one, and not the lips a jaw moved") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir();
+  const auto r = run_mimic(transfer_args(c, dir + "/R.obj") + " --target-neutral " + c + "/B_neutral_depth.png");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto report = nlohmann::json::parse(read_file(dir + "/R.report.json"));
+  const auto merged = report["base_points_detected"]["merged_with_other_view"];
+  CAPTURE(merged.dump());
+  CHECK(merged == report["neutral_fit"]["base_points_detected"]["merged_with_other_view"]);
+  // The jaw opens: the eyes and the nose stay, the lower lip drops by a centimetre.
+  int upper = 0;
+  for (const auto& name : merged) {
+    const std::string n = name;
+    CHECK(n.rfind("lower_lip", 0) != 0);
+    upper += n.rfind("L_eye", 0) == 0 || n.rfind("R_eye", 0) == 0 || n.rfind("nose", 0) == 0;
+  }
+  CHECK(upper >= 8);
 }

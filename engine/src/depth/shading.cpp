@@ -7,11 +7,12 @@
 
 namespace mimic {
 
-GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) {
+namespace {
+// Each valid pixel's depth in metres, averaged over the valid ones of its (2 smooth + 1)^2
+// window that lie within 3% of it (0 where none): a depth camera's noise would otherwise shade
+// the skin as gravel, and a depth edge would be smeared into the background.
+std::vector<double> smoothed_depth(const DepthImage& depth, const Camera& cam, int smooth) {
   const int W = depth.width, H = depth.height;
-  // Each valid pixel's depth averaged over the valid ones of its (2 smooth + 1)^2 window that
-  // lie within 3% of it: a depth camera's noise would otherwise shade the skin as gravel, and
-  // a depth edge would be smeared into the background.
   std::vector<double> z(static_cast<size_t>(W) * H, 0.0);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -29,6 +30,13 @@ GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) 
         }
       z[static_cast<size_t>(v) * W + u] = sum / n * cam.depth_scale;
     }
+  return z;
+}
+}  // namespace
+
+GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) {
+  const int W = depth.width, H = depth.height;
+  const std::vector<double> z = smoothed_depth(depth, cam, smooth);
   auto point = [&](int u, int v) {
     const double d = z[static_cast<size_t>(v) * W + u];
     return Vec3((u - cam.cx) * d / cam.fx, (v - cam.cy) * d / cam.fy, d);
@@ -47,6 +55,41 @@ GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) 
       if (std::isfinite(s)) img.pixels[static_cast<size_t>(v) * W + u] = static_cast<uint8_t>(std::min(255.0, 255.0 * s));
     }
   return img;
+}
+
+}  // namespace mimic
+
+namespace mimic {
+
+Mesh depth_mesh(const DepthImage& depth, const Camera& cam, const PixelBox& box, int smooth) {
+  const int W = depth.width, H = depth.height;
+  const std::vector<double> z = smoothed_depth(depth, cam, smooth);
+  const int u0 = std::clamp(box.u0, 0, W), u1 = std::clamp(box.u1, 0, W);
+  const int v0 = std::clamp(box.v0, 0, H), v1 = std::clamp(box.v1, 0, H);
+  TriMesh m;
+  std::vector<TriMesh::VertexHandle> vh(static_cast<size_t>(W) * H);
+  auto at = [&](int u, int v) { return z[static_cast<size_t>(v) * W + u]; };
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u)
+      if (const double d = at(u, v); d > 0)
+        vh[static_cast<size_t>(v) * W + u] = m.add_vertex(TriMesh::Point((u - cam.cx) * d / cam.fx, (v - cam.cy) * d / cam.fy, d));
+  // Two triangles a 2 x 2 block, each where its three pixels are valid and within 3% of each
+  // other's depth (not across a depth edge); wound to face the camera.
+  auto tri = [&](int a, int b, int c) {
+    const size_t ia = a, ib = b, ic = c;
+    if (!vh[ia].is_valid() || !vh[ib].is_valid() || !vh[ic].is_valid()) return;
+    const double za = z[ia], zb = z[ib], zc = z[ic];
+    if (std::max({za, zb, zc}) > 1.03 * std::min({za, zb, zc})) return;
+    m.add_face(vh[ia], vh[ic], vh[ib]);
+  };
+  for (int v = v0; v + 1 < v1; ++v)
+    for (int u = u0; u + 1 < u1; ++u) {
+      const int i = v * W + u;
+      tri(i, i + 1, i + W);
+      tri(i + 1, i + W + 1, i + W);
+    }
+  m.garbage_collection();
+  return Mesh(std::move(m));
 }
 
 }  // namespace mimic

@@ -8,7 +8,9 @@
 
 #include "fit/detect_detail.hpp"
 #include "mimic/core/error.hpp"
+#include "mimic/depth/depth.hpp"
 #include "mimic/fit/align.hpp"
+#include "mimic/fit/landmarks.hpp"
 
 namespace mimic::fit_detail {
 
@@ -39,6 +41,26 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
   }
   return chosen;
 }
+// A still's points found again on renders of the depth's surface around the face `d` found,
+// looking along the camera's axis, as `mimic landmarks` finds A's: the face scaled to 60% of a
+// 480-pixel render and looked at a few times, shifted and scaled a little, the surface points
+// averaged. On the shared stills this took the two fits from 0.96 / 1.03 / 0.71 / 0.85 of the
+// lower baseline (the four identity pairs) to 0.80 / 0.71 / 0.80 / 0.83, and with
+// merge_unmoved_detections to 0.75 / 0.63 / 0.69 / 0.79 (docs/cli.md, "Detected base points"). Turning the view
+// until the detector scores best, as on a mesh, tilted the head and put the eyes 6 to 13 px low;
+// a front from the plane of the eye and mouth corners inherits their error (0.80 on the mean).
+// Rows the renders found no surface for keep the camera view's point.
+void frontal_points(const DepthImage& depth, const Camera& cam, Detector& detector, Detection& d) {
+  const int w = (d.face.u1 - d.face.u0) / 2, h = (d.face.v1 - d.face.v0) / 2;
+  const Mesh surface = depth_mesh(depth, cam, {d.face.u0 - w, d.face.v0 - h, d.face.u1 + w, d.face.v1 + h});
+  if (surface.n_faces() == 0) return;
+  const MeshLandmarks m = find_mesh_landmarks(surface, detector, 480, 320, Vec3(0, 0, -1), Vec3(0, -1, 0));
+  if (!m.found) return;
+  for (int l = 0; l < m.surface.rows() && l < d.pixels.rows(); ++l) {
+    const Vec3 x = m.surface.row(l).transpose();
+    if (x.allFinite() && x.z() > 0) d.pixels.row(l) << cam.fx * x.x() / x.z() + cam.cx, cam.fy * x.y() / x.z() + cam.cy;
+  }
+}
 }  // namespace
 
 void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Camera& cam, const BasePoints& base,
@@ -64,6 +86,10 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   }
   Detection d = detector->detect(grey, detection ? detection->face : PixelBox{});
   if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);
+  if (d.found && opt.image.empty() && !(detection && detection->missing_ok)) {
+    on = "views of " + opt.target;
+    frontal_points(depth, cam, *detector, d);
+  }
   if (!d.found && detection && detection->missing_ok) {
     pixels = d.pixels;
     detection->on = on, detection->detector = opt.detector.str(), detection->pixels = d.pixels;
@@ -82,6 +108,36 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
     detection->ms = ms_since(t0);
   }
 }
+
+}  // namespace mimic::fit_detail
+
+namespace mimic {
+
+void merge_unmoved_detections(Inputs& expr, Inputs& neutral) {
+  if (!expr.detection || !neutral.detection || expr.base.size() != neutral.base.size()) return;
+  const double h = neutral.T.spacing();
+  if (!(h > 0)) return;
+  // Distance from x to `on`'s surface along the nearest point's normal; infinite off it.
+  auto off = [h](const Target& on, const Vec3& x) {
+    const int q = on.index().nearest(x, 4 * h);
+    return q < 0 ? std::numeric_limits<double>::infinity() : std::abs(on.normals.row(q).dot(x.transpose() - on.points.row(q)));
+  };
+  std::vector<int>& merged = expr.detection->merged;
+  merged.clear();
+  for (int l = 0; l < expr.base.size(); ++l) {
+    if (!expr.base.target.row(l).allFinite() || !neutral.base.target.row(l).allFinite()) continue;
+    const Vec3 p1 = expr.base.target.row(l).transpose(), p0 = neutral.base.target.row(l).transpose();
+    if ((p1 - p0).norm() > 10 * h || off(neutral.T, p1) > h || off(expr.T, p0) > h) continue;
+    const Vec3 mean = 0.5 * (p0 + p1);
+    expr.base.target.row(l) = neutral.base.target.row(l) = mean.transpose();
+    merged.push_back(l);
+  }
+  neutral.detection->merged = merged;
+}
+
+}  // namespace mimic
+
+namespace mimic::fit_detail {
 
 std::string detected_base_file(const Inputs& in) {
   const BaseDetection& d = *in.detection;
@@ -108,7 +164,9 @@ nlohmann::json detection_json(const Inputs& in) {
       p["point"] = {in.base.target(l, 0), in.base.target(l, 1), in.base.target(l, 2)};
     pts.push_back(p);
   }
-  return {{"on", d.on}, {"detector", d.detector}, {"score", d.score},
+  nlohmann::json merged = nlohmann::json::array();
+  for (int l : d.merged) merged.push_back(l < static_cast<int>(in.base.names.size()) ? in.base.names[l] : std::to_string(l));
+  return {{"on", d.on}, {"detector", d.detector}, {"score", d.score}, {"merged_with_other_view", merged},
           {"face", {d.face.u0, d.face.v0, d.face.u1, d.face.v1}}, {"ms", d.ms}, {"points", pts}};
 }
 

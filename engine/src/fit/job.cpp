@@ -287,6 +287,13 @@ JobResult run_job(const Registry& registry, const JobOptions& opt, const Inputs&
     const SkinSlide slide = skin_slide(opt, fit_lengths(schedule, neutral->F, neutral->base), *neutral, r.neutral_fit->positions);
     if (!slide.empty()) r.positions += slide.offsets(r.fit.positions, in.T);
     r.slide_nodes = slide.nodes();
+    if (opt.gate.on()) {
+      const double reach = fit_lengths(schedule, in.F.at_rest(r.neutral_fit->positions), in.base).radius;
+      const Eigen::VectorXd g = change_gate(in.F, r.fit.positions, in.T, neutral->T, reach, opt.gate);
+      const Points P = in.F.positions();
+      r.positions = P + g.asDiagonal() * (r.positions - P);
+      r.gate_mean = g.mean();
+    }
     // Parts that touch in F and that the expression presses together move together first
     // (untangle); the guard then holds back whatever still crosses, which on the shared cases is
     // nothing. Crossings only: a real expression flips a few of F's triangles (the shared ground
@@ -433,6 +440,8 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
     j["transfer_slide"] = {{"spacing_edges", opt.flow_spacing}, {"prior", opt.flow_prior}, {"rounds", opt.flow_rounds},
                            {"nodes", job.slide_nodes}};
     j["transfer_held_back"] = job.transfer_held_back;
+    j["transfer_gate"] = {{"still", opt.gate.still}, {"moved", opt.gate.moved}, {"rings", opt.gate.rings},
+                          {"smooth_edges", opt.gate.smooth}, {"mean_weight", job.gate_mean}};
     ms["load"] = in.ms_load + neutral->ms_load;
     ms["align"] = in.ms_align + neutral->ms_align;
   }

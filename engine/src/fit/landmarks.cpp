@@ -47,7 +47,8 @@ OrthoView zoom(const OrthoView& base, const PixelBox& box, int w, int h, double 
 
 }  // namespace
 
-MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size, int search) {
+MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size, int search, const Vec3& front0,
+                                  const Vec3& up0) {
   MeshLandmarks out;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out.pixels.setConstant(kBasePointCount, 2, nan);
@@ -67,7 +68,14 @@ MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size
   std::vector<Candidate> tried;
   Candidate best;
   best.det.score = -std::numeric_limits<double>::infinity();
-  for (const auto& axes : frames)
+  if (front0.norm() > 0 && up0.norm() > 0) {
+    Candidate c{front0.normalized(), up0.normalized(), {}, {}};
+    c.det = look(mesh, P, detector, c.front, c.up, search, search, 0.8, c.view);
+    ++out.views_tried;
+    if (c.det.found) best = c;
+  }
+  if (!best.det.found)
+    for (const auto& axes : frames)
     for (int i = 0; i < 3; ++i)
       for (int s : {1, -1}) {
         const Vec3 front = s * axes.col(i);
@@ -91,6 +99,7 @@ MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size
   // Refine the front: small turns about the image's vertical and horizontal axes, while one
   // scores better (the detector scores a frontal face higher).
   for (double step : {16.0, 8.0, 4.0}) {
+    if (front0.norm() > 0 && best.front == front0.normalized()) break;  // a given front stands
     bool better = true;
     for (int round = 0; better && round < 4; ++round) {
       better = false;

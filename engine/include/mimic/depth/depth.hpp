@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "mimic/core/image.hpp"
+#include "mimic/geometry/mesh.hpp"
 #include "mimic/geometry/target.hpp"
 #include "mimic/io/depth_image.hpp"
 
@@ -50,5 +52,9 @@ void onto_depth_surface(const Target& T, const Camera& cam, Points& points, doub
 // averaged over (2 smooth + 1)^2 pixels), black where there is no depth: what a detector can
 // find a face in when there is no intensity image. Same size as `depth`.
 GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth = 2);
+// The depth image's pixels within `box` (pixels, clamped to the image) as a triangle mesh in the
+// camera frame (metres), denoised as depth_shading does: a vertex a valid pixel, two triangles a
+// 2 x 2 block where they do not cross a depth edge. Pixels without depth are not vertices.
+Mesh depth_mesh(const DepthImage& depth, const Camera& cam, const PixelBox& box, int smooth = 2);
 
 }  // namespace mimic

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mimic/fit/align.hpp"
+#include "mimic/depth/change.hpp"
 #include "mimic/depth/depth.hpp"
 #include "mimic/depth/depth_flow.hpp"
 #include "mimic/io/base_point_file.hpp"
@@ -79,6 +80,9 @@ struct JobOptions {
   double flow_prior = 0.002;
   int flow_rounds = 30;
   int flow_samples = 12000;  // points of the neutral view the flow fits (DepthFlowOptions::max_samples)
+  // With a neutral target, the transfer (and its slide) kept only where B's depth moved
+  // (change_gate; off while gate.still is 0).
+  ChangeGateOptions gate;
 
   bool has_neutral() const { return !target_neutral.empty(); }
   bool detects() const { return base_target.empty() || base_target == "detect"; }
@@ -98,6 +102,7 @@ struct BaseDetection {
   double ms = 0.0;          // the shading (if any) and the detector
   bool found = false;
   bool missing_ok = false;  // given to read_view: no face found leaves the points missing, not an error
+  std::vector<int> merged;  // the points merge_unmoved_detections made one with the neutral view's
 };
 
 // Loaded, validated and aligned inputs: T and the base points' r_l are in F's frame.
@@ -129,6 +134,13 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* det
 // expression changes only in part. (Aligning each view to A alone cannot tell expression from
 // identity.) The result maps the expression view into F's frame through the neutral one.
 void align_to_neutral(Inputs& expression, const Inputs& neutral, const JobOptions& opt);
+// After align_to_neutral, where a detector found both views' base points: a point that lies
+// where B's surface did not move between the views (each view's point within a point spacing of
+// the other view's surface, and the two within 10 spacings of each other) is one point of B's
+// skin seen twice, and both views get the mean of the two. A detector's error differs from view
+// to view, and R1 - R0 would carry the difference onto A where B did not move; the mean also
+// halves its variance. The merged points' ids go to both detections' `merged`.
+void merge_unmoved_detections(Inputs& expression, Inputs& neutral);
 
 struct JobResult {
   TransferResult fit;                          // F fitted to T: R1
@@ -137,6 +149,7 @@ struct JobResult {
   double ms_transfer = 0.0, ms_total = 0.0;  // the transfer's time includes its guard
   int transfer_untangled = 0;                 // vertices untangle moved with a part they touch
   int slide_nodes = 0;                        // the skin slide's DepthFlow nodes (0: off)
+  double gate_mean = 1.0;                     // the change gate's mean weight over F (1: off)
   int transfer_held_back = 0;                 // vertices the guard then kept from the full transfer
   bool cancelled() const { return fit.cancelled || (neutral_fit && neutral_fit->cancelled); }
 };

@@ -27,7 +27,10 @@ struct MeshLandmarks {
 // small renders (`search` pixels square); the best-scoring view is refined (small turns) and
 // rendered again at `size` pixels high (4:3), the face filling about 60% of it, and the points
 // are the mean over a few renders of it, shifted and scaled a little. found = false if no view
-// shows a face.
-MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size = 480, int search = 320);
+// shows a face. With a `front` (not zero), that view, `up` up, is kept as it is (a depth
+// camera's surface: the face looks at the camera), and the axes are searched only if it shows
+// no face.
+MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size = 480, int search = 320,
+                                  const Vec3& front = Vec3::Zero(), const Vec3& up = Vec3::Zero());
 
 }  // namespace mimic
