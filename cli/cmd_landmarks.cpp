@@ -141,7 +141,7 @@ Command add_landmarks(CLI::App& app, Globals& g) {
   auto* cmd = app.add_subcommand("landmarks", "find A's 32 base points on a mesh (rendered from its front, detected, "
                                               "put back on its surface); writes a base-point file and a picture");
   struct State {
-    std::string mesh, out, picture, detector = "dlib68:upsample=0", truth;
+    std::string mesh, out, picture, detector = kMeshLandmarksDetector, truth;
     int size = 480;
     double unit_mm = 1000.0;
   };

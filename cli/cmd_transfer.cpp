@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "mimic/fit/landmarks.hpp"
 #include "svg.hpp"
 
 namespace mimic::cli {
@@ -216,7 +217,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
   cmd->add_option("-r,--reference", st->job.reference, "F, the reference mesh (.obj .ply .off .stl .om)")->required();
   cmd->add_option("-t,--target", st->job.target, "T: a depth PNG (with --camera), a cloud (.ply .xyz) or a mesh")->required();
   cmd->add_option("--camera", st->job.camera, "camera.json with fx fy cx cy width height depth_scale");
-  cmd->add_option("--base-ref", st->job.base_reference, "base points on F: 'i name vertex x y z', 'x y z' or vertex ids")->required();
+  cmd->add_option("--base-ref", st->job.base_reference,
+                  "base points on F: 'i name vertex x y z', 'x y z' or vertex ids; absent or 'detect': found on F by "
+                  "--detector, as 'mimic landmarks' finds them, and written beside -o as <stem>.base_ref.txt");
   cmd->add_option("--base-target", st->job.base_target,
                   "base points on T: 'i name vertex visible x y z', 'x y z' or pixels 'u v'; absent or 'detect': "
                   "found by --detector in --image, or in a shading of the depth");
@@ -320,7 +323,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
     std::unique_ptr<Detector> detector;
     if (job.detects() || (job.has_neutral() && job.neutral_view().detects())) detector = g.registry.detector.create(job.detector);
     OutputBatch batch;  // writes nothing until commit
-    Inputs in = load_inputs(job, nullptr, detector.get());
+    std::unique_ptr<Detector> mesh_detector;
+    if (job.detects_reference()) mesh_detector = g.registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
+    Inputs in = load_inputs(job, nullptr, detector.get(), mesh_detector.get());
     std::unique_ptr<Inputs> neutral;
     if (job.has_neutral()) {
       neutral = std::make_unique<Inputs>(load_inputs(job.neutral_view(), &in, detector.get()));

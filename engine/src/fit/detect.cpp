@@ -11,6 +11,7 @@
 #include "mimic/depth/depth.hpp"
 #include "mimic/fit/align.hpp"
 #include "mimic/fit/landmarks.hpp"
+#include "mimic/io/base_point_file.hpp"
 
 namespace mimic::fit_detail {
 
@@ -138,6 +139,24 @@ void merge_unmoved_detections(Inputs& expr, Inputs& neutral) {
 }  // namespace mimic
 
 namespace mimic::fit_detail {
+
+std::string detect_reference_base(const JobOptions& opt, const Mesh& F, Detector* detector, BasePoints& base) {
+  if (!detector) throw std::logic_error("load_inputs: F's base points to detect and no detector");
+  const MeshLandmarks m = find_mesh_landmarks(F, *detector);
+  if (!m.found)
+    input_error(opt.reference, "no face found in any of " + std::to_string(m.views_tried) +
+                                   " views of the mesh to put its base points on (give --base-ref)");
+  const auto& names = base_point_names();
+  base.names.assign(names.begin(), names.end());
+  base.ref_vertex = m.vertex;
+  base.ref_anchor = m.points;
+  char score[32];
+  std::snprintf(score, sizeof score, "%.3f", m.score);
+  return reference_base_text(base.names, m.vertex, m.points,
+                             "i name vertex(0-based) x y z   (" + opt.reference + ", the mesh's frame and units)\nfound by " +
+                                 std::string(kMeshLandmarksDetector) + " on views of the mesh (as mimic landmarks), score " + score +
+                                 ": correct a line and give the file back with --base-ref");
+}
 
 std::string detected_base_file(const Inputs& in) {
   const BaseDetection& d = *in.detection;

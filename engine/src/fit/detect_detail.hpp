@@ -13,6 +13,9 @@ namespace mimic::fit_detail {
 // InputError naming the image, unless detection->missing_ok (then the pixels are NaN).
 void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Camera& cam, const BasePoints& base,
                         Detector* detector, Eigen::MatrixX2d& pixels, BaseDetection* detection);
+// F's base points found on F by `detector` (find_mesh_landmarks) into `base`'s reference side,
+// and their file's text (reference_base_text). No face found: an InputError naming opt.reference.
+std::string detect_reference_base(const JobOptions& opt, const Mesh& F, Detector* detector, BasePoints& base);
 // "u v" a line, in the base points' order, NaN where none was found: a file a user can correct
 // and give back as a depth target's --base-target (read_target_base reads pixel rows).
 std::string detected_base_file(const Inputs& in);

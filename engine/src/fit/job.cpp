@@ -84,7 +84,7 @@ void read_view(const JobOptions& opt, Target& T, BasePoints& base, Detector* det
   if (depth && opt.depth.smooth > 0) onto_depth_surface(T, cam, base.target);
 }
 
-Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* detector) {
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* detector, Detector* reference_detector) {
   const auto t0 = Clock::now();
   Inputs in;
   if (reference) {
@@ -94,7 +94,10 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* det
     in.base.names = reference->base.names;
   } else {
     in.F = read_mesh(opt.reference);
-    read_reference_base(opt.base_reference, in.F, in.base);
+    if (opt.detects_reference())
+      in.reference_detected = fit_detail::detect_reference_base(opt, in.F, reference_detector, in.base);
+    else
+      read_reference_base(opt.base_reference, in.F, in.base);
   }
   read_view(opt, in.T, in.base, detector, opt.detects() ? &in.detection.emplace() : nullptr);
   for (int l = 0; l < in.base.size(); ++l)
@@ -393,6 +396,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   for (int j = 0; j < in.T.size(); ++j)
     if (!listed[j]) corr += std::to_string(j) + ",-1,,no_candidate\n";
   batch.text(base + ".correspondence.csv", corr);
+  if (!in.reference_detected.empty()) batch.text(base + ".base_ref.txt", in.reference_detected);
   // Detected base points as a file a user can correct and give back (--base-target FILE).
   for (const auto& [view, inputs] : {std::pair{"base_target", &in}, std::pair{"base_target_neutral", neutral}})
     if (inputs && inputs->detection) batch.text(base + "." + view + ".txt", detected_base_file(*inputs));
@@ -413,7 +417,7 @@ void add_outputs(OutputBatch& batch, const std::string& out, const JobOptions& o
   using nlohmann::json;
   json j;
   j["inputs"] = {{"reference", opt.reference}, {"target", opt.target}, {"camera", opt.camera},
-                 {"base_reference", opt.base_reference}, {"base_target", opt.base_target},
+                 {"base_reference", opt.detects_reference() ? "detected: " + base + ".base_ref.txt" : opt.base_reference}, {"base_target", opt.base_target},
                  {"vertices", in.F.n_vertices()}, {"target_points", in.T.size()},
                  {"base_points", in.base.size()}, {"base_points_usable", in.base.usable_ids().size()}};
   if (extension(opt.target) == ".png") j["inputs"]["depth_smooth_pixels"] = opt.depth.smooth;

@@ -86,6 +86,8 @@ struct JobOptions {
 
   bool has_neutral() const { return !target_neutral.empty(); }
   bool detects() const { return base_target.empty() || base_target == "detect"; }
+  // No --base-ref (or the word `detect`): A's base points found on F as `mimic landmarks` finds them.
+  bool detects_reference() const { return base_reference.empty() || base_reference == "detect"; }
   // The pipeline of the neutral fit R0: `pipeline` with neutral_deformation, if any.
   PipelineSpec neutral_pipeline() const;
   // These options with the neutral target in the target's place.
@@ -113,6 +115,7 @@ struct Inputs {
   AlignmentReport alignment;
   std::vector<std::string> warnings;
   std::optional<BaseDetection> detection;  // where the target's base points were detected
+  std::string reference_detected;  // where F's were: their file's text (reference_base_text), else empty
   double ms_load = 0.0, ms_align = 0.0;
 };
 
@@ -120,7 +123,10 @@ struct Inputs {
 // base points are taken from there instead of read again (a neutral view and an expression).
 // `detector`: where opt.detects(), the detector to find the target's base points with (not
 // owned; make it with registry.detector.create(opt.detector)).
-Inputs load_inputs(const JobOptions& opt, const Inputs* reference = nullptr, Detector* detector = nullptr);
+// `reference_detector`: where opt.detects_reference(), the detector to find F's with (make it
+// with kMeshLandmarksDetector).
+Inputs load_inputs(const JobOptions& opt, const Inputs* reference = nullptr, Detector* detector = nullptr,
+                   Detector* reference_detector = nullptr);
 // The target side of load_inputs: T from opt.target (in its own frame) and the target base
 // points from opt.base_target into `base`, whose reference side is already read. Pixel base
 // points are looked up in the depth image. Does not validate the pairing. Where opt.detects(),

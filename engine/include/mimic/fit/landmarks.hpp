@@ -11,6 +11,10 @@
 
 namespace mimic {
 
+// The detector spec mesh landmarks are found with by default: dlib's face search on the renders
+// as they are (upsampled, it took a view of c01's A that mirrored the eyes: 34 mm off).
+inline constexpr const char* kMeshLandmarksDetector = "dlib68:upsample=0";
+
 struct MeshLandmarks {
   bool found = false;
   double score = 0.0;      // the detector's score in the final view
