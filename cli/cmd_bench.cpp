@@ -18,6 +18,7 @@
 #include <tuple>
 
 #include "commands.hpp"
+#include "mimic/fit/landmarks.hpp"
 #include "mimic/eval/base_noise.hpp"
 #include "mimic/geometry/crossings.hpp"
 
@@ -150,6 +151,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     double base_noise = 0.0;  // pixels; 0: the base points as the case gives them
     std::uint32_t base_noise_seed = 1;
     bool detect = false;  // B's base points detected (dlib68) rather than the case's
+    bool detect_ref = false;  // A's too (mimic landmarks), once a case
     int depth_smooth = 0;  // the depth images' denoising, pixels (DepthOptions::smooth)
     JobOptions flow;       // its flow_* options, for the two-fit runs
     std::string neutral_deform;  // theirs too (JobOptions::neutral_deformation), over a preset's
@@ -190,6 +192,9 @@ Command add_bench(CLI::App& app, Globals& g) {
       ->check(kNonNegative)->capture_default_str();
   cmd->add_option("--base-noise-seed", st->base_noise_seed, "the seed of --base-noise (each file draws its own stream)")
       ->capture_default_str();
+  cmd->add_flag("--detect-ref", st->detect_ref,
+               "find A's base points on each case's A_neutral.obj (as 'mimic landmarks' does) instead of reading "
+               "A_landmarks.txt");
   cmd->add_flag("--detect", st->detect,
                "detect B's base points (dlib68, on a shading of each depth image) instead of reading the case's");
   cmd->add_option("--depth-smooth", st->depth_smooth, "each run's --depth-smooth (see 'mimic transfer --help')")
@@ -241,20 +246,33 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::vector<Row> rows;
     nlohmann::json baselines = nlohmann::json::object();
 
-    std::unique_ptr<Detector> detector;  // with --detect, made once
+    std::unique_ptr<Detector> detector, mesh_detector;  // with --detect, --detect-ref: made once
+    PointAccuracy accuracy;  // of what they found
     RunProgress progress(g, static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
     for (const auto& dir : cases) {
       const std::string name = fs::path(dir).filename().string();
       const Mesh A_truth = read_mesh(dir + "/A_expr_groundtruth.obj");
       const Mesh B_truth = read_mesh(dir + "/B_expr_groundtruth.obj");
       if (std::ifstream cj(dir + "/case.json"); cj) baselines[name] = nlohmann::json::parse(cj)["baselines_mm"];
+      std::string base_ref = dir + "/A_landmarks.txt";
+      if (st->detect_ref) {  // once a case: every run of it reads the same file
+        if (!mesh_detector) mesh_detector = g.registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
+        const MeshLandmarks m = find_mesh_landmarks(read_mesh(dir + "/A_neutral.obj"), *mesh_detector);
+        if (!m.found) input_error(dir + "/A_neutral.obj", "mimic landmarks finds no face on it (--detect-ref)");
+        const auto& names = base_point_names();
+        base_ref = (work / (name + "-A-base.txt")).string();
+        std::ofstream(base_ref) << reference_base_text({names.begin(), names.end()}, m.vertex, m.points, "found by --detect-ref");
+        BasePoints truth;
+        read_reference_base(dir + "/A_landmarks.txt", read_mesh(dir + "/A_neutral.obj"), truth);
+        accuracy.add("A", name, m.points, truth.ref_anchor, st->unit_mm);
+      }
       for (const auto& kind : st->kinds) {
         const std::string sfx = kind == "noisy" ? "_noisy" : "";
         JobOptions job;
         job.reference = dir + "/A_neutral.obj";
         job.target = dir + "/B_expr_depth" + sfx + ".png";
         job.camera = dir + "/camera.json";
-        job.base_reference = dir + "/A_landmarks.txt";
+        job.base_reference = base_ref;
         job.base_target = dir + "/B_landmarks" + sfx + ".txt";
         job.align = st->align;
         job.align_points = st->align_points;
@@ -276,6 +294,16 @@ Command add_bench(CLI::App& app, Globals& g) {
         if (st->detect && !detector) detector = g.registry.detector.create(job.detector);
         // For the fit RMS: T in F's frame, as the child sees it.
         const Inputs in = load_inputs(job, nullptr, detector.get());
+        if (in.detection) {  // each detected pixel's point in the depth, against the case's own (camera frame)
+          const DepthImage depth = read_depth_png(job.target);
+          const Camera cam = read_camera(job.camera);
+          Points found(in.detection->pixels.rows(), 3);
+          for (int l = 0; l < found.rows(); ++l)
+            found.row(l) = depth_pixel_point(depth, cam, in.detection->pixels(l, 0), in.detection->pixels(l, 1)).transpose();
+          BasePoints truth;
+          read_target_base(dir + "/B_landmarks" + sfx + ".txt", truth);
+          accuracy.add("B", name + " " + kind, found, truth.target, 1000.0);  // the camera frame is in metres
+        }
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();
@@ -389,7 +417,8 @@ Command add_bench(CLI::App& app, Globals& g) {
           {"pull", so.pull}, {"guard", so.guard}, {"guard_once", so.guard && so.guard_once}, {"guard_rings", so.guard_rings}, {"warm_start", so.warm_start},
           {"base_rings", so.base_rings}, {"base_noise", st->base_noise}, {"base_noise_seed", st->base_noise_seed},
           {"flow_spacing", st->flow.flow_spacing}, {"flow_prior", st->flow.flow_prior}, {"flow_rounds", st->flow.flow_rounds},
-          {"gate", {st->flow.gate.still, st->flow.gate.moved}}, {"gate_rings", st->flow.gate.rings}};
+          {"gate", {st->flow.gate.still, st->flow.gate.moved}}, {"gate_rings", st->flow.gate.rings},
+          {"detect", st->detect}, {"detect_ref", st->detect_ref}};
     };
     const nlohmann::json settings = settings_of(given);
     std::map<std::string, std::pair<std::string, nlohmann::json>> planned;  // pipeline as given -> as run
@@ -477,6 +506,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     for (const auto& [name, b] : baselines.items())
       md += "| " + name + " | " + f2(b["do_nothing_full_face"]["mean"]) + " | " + f2(b["do_nothing_active"]["mean"]) +
             " | " + f2(b["identity_gap_full_face"]["mean"]) + " | " + f2(b["identity_gap_active"]["mean"]) + " |\n";
+    if (!accuracy.empty()) md += accuracy.markdown(), js["detected_points"] = accuracy.json();
     OutputBatch batch;
     batch.text(st->out + ".md", md);
     batch.text(st->out + ".json", js.dump(1) + "\n");

@@ -85,6 +85,26 @@ struct SequenceBench {
 };
 int bench_sequences(const Globals& g, const SequenceBench& opt);
 
+// `mimic bench --detect` / `--detect-ref`: how far each detected base point lies from the case's
+// own (B_landmarks*.txt: camera frame; A_landmarks.txt: F's), in mm, per view and per point name.
+class PointAccuracy {
+ public:
+  // One view's points: `found` and `truth` #L by 3 in one frame (NaN rows: missing), `unit_mm`
+  // millimetres per unit of it.
+  void add(const std::string& side, const std::string& view, const Points& found, const Points& truth, double unit_mm);
+  bool empty() const { return views_.empty(); }
+  // A markdown section (median, mean and worst per point name, per side) and its JSON.
+  std::string markdown() const;
+  nlohmann::json json() const;
+
+ private:
+  struct View {
+    std::string side, name;
+    std::vector<double> mm;  // per point, NaN where either is missing
+  };
+  std::vector<View> views_;
+};
+
 // `mimic bench`'s progress over its runs: on a terminal one line, redrawn in place, with a bar,
 // the run in hand and the ETA; elsewhere a plain line as each run starts; nothing with --quiet.
 class RunProgress {
