@@ -157,7 +157,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
         const std::string stem = (work / (name + "-" + bases + "-" + std::to_string(&variant - &variants[0]))).string();
         std::string frames = dir + "/depth/" + opt.depth + "/frame_%04d.png";
         std::string base_frames = dir + "/landmarks/" + bases + "/frame_%04d.txt";
-        if (R > 1) {  // list files playing the video R times over
+        if (R > 1) {  // list files playing the video R times over (`detect` ignores the bases')
           std::ofstream fl(stem + ".frames.txt"), bl(stem + ".bases.txt");
           for (int t = 0; t < total; ++t) {
             std::snprintf(buf, sizeof buf, "frame_%04d", t % N);
@@ -168,9 +168,11 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
         }
         std::vector<std::string> args{self, "-q"};
         if (g.threads > 0) args.insert(args.end(), {"--threads", std::to_string(g.threads)});
-        args.insert(args.end(), {"sequence", "-r", dir + "/A_neutral.obj", "--base-ref", dir + "/A_landmarks.txt",
-                                 "--camera", dir + "/camera.json", "--frames", frames, "--base-target", base_frames,
-                                 "--fps", fmt("%g", fps), "-o", stem});
+        // `detect`: no base-point file at all, A's found on F and every frame's in its depth.
+        const bool detect = bases == "detect";
+        args.insert(args.end(), {"sequence", "-r", dir + "/A_neutral.obj", "--camera", dir + "/camera.json", "--frames",
+                                 frames, "--fps", fmt("%g", fps), "-o", stem});
+        if (!detect) args.insert(args.end(), {"--base-ref", dir + "/A_landmarks.txt", "--base-target", base_frames});
         for (const auto& a : split_args(variant)) args.push_back(a);
         double wall_ms = 0, peak_mb = 0;
         progress.start(name + " " + bases + " base points" + (variant.empty() ? "" : ", " + variant));

@@ -166,7 +166,7 @@ Command add_bench(CLI::App& app, Globals& g) {
                                "runs `mimic sequence` on each instead of still cases");
   cases->excludes(seqs);
   sequence_only = {
-      cmd->add_option("--bases", st->seq.bases, "with --sequences: which base points (landmarks/<name>/)")->capture_default_str(),
+      cmd->add_option("--bases", st->seq.bases, "with --sequences: which base points (landmarks/<name>/; detect: none given, A's and every frame's found)")->capture_default_str(),
       cmd->add_option("--depth", st->seq.depth, "with --sequences: which depth frames (depth/<name>/)")->capture_default_str(),
       cmd->add_option("--repeat", st->seq.repeat, "with --sequences: play each sequence this many times over (memory test)")
           ->check(CLI::PositiveNumber)->capture_default_str(),

@@ -55,7 +55,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
   JobOptions& job = st->seq.job;  // SequenceOptions' defaults: a video's pipeline, pull and transfer
   cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("-r,--reference", job.reference, "F, A's neutral mesh")->required();
-  cmd->add_option("--base-ref", job.base_reference, "base points on F")->required();
+  cmd->add_option("--base-ref", job.base_reference,
+                  "base points on F (absent or 'detect': found on F as 'mimic landmarks' finds them, written to the "
+                  "output folder as A.base_ref.txt)");
   cmd->add_option("--camera", job.camera, "camera.json of the depth frames")->required();
   cmd->add_option("--frames", st->frames,
                   "the depth frames: a pattern whose file name's %0Nd is the frame number (depth/frame_%04d.png; the folder is taken as written), a folder, or a list file")->required();
@@ -169,6 +171,7 @@ Command add_sequence(CLI::App& app, Globals& g) {
     }
     glb.write(batch);
     batch.text(st->out + "/sequence.json", sequence_json(seq, tracker, reports, elapsed()));
+    if (!tracker.neutral().reference_detected.empty()) batch.text(st->out + "/A.base_ref.txt", tracker.neutral().reference_detected);
     batch.commit();
     if (!g.quiet)
       std::fprintf(stderr, "wrote %s/A.glb and sequence.json%s: %d frames in %.1f s (%.1f frames/s end to end)\n",

@@ -112,3 +112,49 @@ TEST_CASE("detect: two fits with both views' points detected make the unmoved po
   }
   CHECK(upper >= 8);
 }
+
+TEST_CASE("detect: a video without base-point files finds A's on F, goes on through a frame with no face, and says so") {
+  const std::string seqs = shared_path("data/sequences");
+  MIMIC_REQUIRE_SHARED(seqs);
+  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = temp_dir();
+  // Frames 0, 1, a wall 70 cm away (no face in its shading), and 3.
+  write_png(dir + "/wall.png", 640, 480, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 700));
+  write_file(dir + "/frames.txt", s + "depth/noisy/frame_0000.png\n" + s + "depth/noisy/frame_0001.png\n" + dir +
+                                      "/wall.png\n" + s + "depth/noisy/frame_0003.png\n");
+  const auto r = run_mimic("-q sequence -r " + s + "A_neutral.obj --camera " + s + "camera.json --frames " + dir +
+                           "/frames.txt -o " + dir + "/out");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(read_file(dir + "/out/sequence.json"));
+  REQUIRE(j["frames"].size() == 4);
+  CHECK(j["frames"][1]["face_found"] == true);
+  CHECK(j["frames"][2]["face_found"] == false);
+  CHECK(j["frames"][3]["face_found"] == true);
+  CHECK(j["inputs"]["base_reference"] == "detected: A.base_ref.txt");
+  // A's points as a file a user can correct: 32 rows, and it reads back onto F.
+  BasePoints a;
+  read_reference_base(dir + "/out/A.base_ref.txt", read_mesh(s + "A_neutral.obj"), a);
+  CHECK(a.size() == kBasePointCount);
+  CHECK(exists(dir + "/out/A.glb"));
+}
+
+TEST_CASE("detect: two fits with no base-point file at all find A's and B's, and A moves closer to its truth than doing nothing") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir();
+  const auto r = run_mimic("-q transfer -r " + c + "/A_neutral.obj -t " + c + "/B_expr_depth_noisy.png --camera " + c +
+                           "/camera.json --target-neutral " + c + "/B_neutral_depth.png -o " + dir + "/R.obj");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* f : {"/R.base_ref.txt", "/R.base_target.txt", "/R.base_target_neutral.txt"}) CHECK(exists(dir + f));
+  const auto report = nlohmann::json::parse(read_file(dir + "/R.report.json"));
+  CHECK(report["inputs"]["base_reference"] == "detected: " + dir + "/R.base_ref.txt");
+  const auto e = run_mimic("-q eval --result " + dir + "/R.obj --truth " + c + "/A_expr_groundtruth.obj --reference " + c +
+                           "/A_neutral.obj --json " + dir + "/eval.json");
+  REQUIRE(e.code == 0);
+  const auto ev = nlohmann::json::parse(read_file(dir + "/eval.json"));
+  const auto baselines = nlohmann::json::parse(read_file(c + "/case.json"))["baselines_mm"];
+  const double moving = ev["moving_mean_mm"], nothing = baselines["do_nothing_active"]["mean"];
+  MESSAGE("c01 noisy, every base point detected: " << moving << " mm on the moving vertices, doing nothing " << nothing);
+  CHECK(moving < 0.6 * nothing);
+}

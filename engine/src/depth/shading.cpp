@@ -1,6 +1,7 @@
 // depth: from a depth camera's images to targets, denoised, and the skin's motion between them.
 // This file: a shading of a depth image, for a detector to find the face in.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "mimic/depth/depth.hpp"
@@ -66,21 +67,13 @@ Mesh depth_mesh(const DepthImage& depth, const Camera& cam, const PixelBox& box,
   const std::vector<double> z = smoothed_depth(depth, cam, smooth);
   const int u0 = std::clamp(box.u0, 0, W), u1 = std::clamp(box.u1, 0, W);
   const int v0 = std::clamp(box.v0, 0, H), v1 = std::clamp(box.v1, 0, H);
-  TriMesh m;
-  std::vector<TriMesh::VertexHandle> vh(static_cast<size_t>(W) * H);
   auto at = [&](int u, int v) { return z[static_cast<size_t>(v) * W + u]; };
-  for (int v = v0; v < v1; ++v)
-    for (int u = u0; u < u1; ++u)
-      if (const double d = at(u, v); d > 0)
-        vh[static_cast<size_t>(v) * W + u] = m.add_vertex(TriMesh::Point((u - cam.cx) * d / cam.fx, (v - cam.cy) * d / cam.fy, d));
   // Two triangles a 2 x 2 block, each where its three pixels are valid and within 3% of each
-  // other's depth (not across a depth edge); wound to face the camera.
+  // other's depth (not across a depth edge); a vertex for each pixel a triangle uses.
+  std::vector<std::array<int, 3>> tris;
   auto tri = [&](int a, int b, int c) {
-    const size_t ia = a, ib = b, ic = c;
-    if (!vh[ia].is_valid() || !vh[ib].is_valid() || !vh[ic].is_valid()) return;
-    const double za = z[ia], zb = z[ib], zc = z[ic];
-    if (std::max({za, zb, zc}) > 1.03 * std::min({za, zb, zc})) return;
-    m.add_face(vh[ia], vh[ic], vh[ib]);
+    const double za = z[a], zb = z[b], zc = z[c];
+    if (za > 0 && zb > 0 && zc > 0 && std::max({za, zb, zc}) <= 1.03 * std::min({za, zb, zc})) tris.push_back({a, c, b});
   };
   for (int v = v0; v + 1 < v1; ++v)
     for (int u = u0; u + 1 < u1; ++u) {
@@ -88,7 +81,16 @@ Mesh depth_mesh(const DepthImage& depth, const Camera& cam, const PixelBox& box,
       tri(i, i + 1, i + W);
       tri(i + 1, i + W + 1, i + W);
     }
-  m.garbage_collection();
+  TriMesh m;
+  std::vector<TriMesh::VertexHandle> vh(static_cast<size_t>(W) * H);
+  for (const auto& t : tris)
+    for (int i : t)
+      if (!vh[i].is_valid()) {
+        const int u = i % W, v = i / W;
+        const double d = at(u, v);
+        vh[i] = m.add_vertex(TriMesh::Point((u - cam.cx) * d / cam.fx, (v - cam.cy) * d / cam.fy, d));
+      }
+  for (const auto& t : tris) m.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
   return Mesh(std::move(m));
 }
 

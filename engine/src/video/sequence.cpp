@@ -16,6 +16,7 @@
 #include "mimic/fit/guard.hpp"
 #include "mimic/io/base_point_file.hpp"
 #include "mimic/io/mesh_file.hpp"
+#include "mimic/fit/landmarks.hpp"
 #include "mimic/io/output_batch.hpp"
 #include "mimic/eval/metrics.hpp"
 #include "mimic/geometry/point_index.hpp"
@@ -200,7 +201,9 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   const bool smooth = nj.depth.smooth > 0 && extension(nj.target) == ".png";
   JobOptions raw = nj;  // aligned, and told at rest, on the pixels as read
   raw.depth.smooth = 0;
-  s.neutral = load_inputs(raw, nullptr, s.detector.get());
+  std::unique_ptr<Detector> mesh_detector;  // F's base points, where no file gives them
+  if (opt_.job.detects_reference()) mesh_detector = registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
+  s.neutral = load_inputs(raw, nullptr, s.detector.get(), mesh_detector.get());
   if (s.neutral.detection) s.last_face = s.neutral.detection->face;
   if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
     s.raw_surface = neutral_surface(s.neutral);

@@ -12,7 +12,7 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
   using nlohmann::json;
   const JobOptions& job = opt.job;
   json j;
-  j["inputs"] = {{"reference", job.reference}, {"base_reference", job.base_reference}, {"camera", job.camera},
+  j["inputs"] = {{"reference", job.reference}, {"base_reference", job.detects_reference() ? std::string("detected: A.base_ref.txt") : job.base_reference}, {"camera", job.camera},
                  {"frames", frames.size()}, {"fps", opt.fps}, {"vertices", tracker.reference().n_vertices()},
                  {"neutral", job.has_neutral() ? json(job.target_neutral) : json(opt.frames[opt.neutral_frame])}};
   j["pipeline"] = job.pipeline.str();
