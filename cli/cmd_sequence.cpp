@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "mimic/fit/landmarks.hpp"
 #include "mimic/io/gltf.hpp"
 #include "mimic/video/sequence.hpp"
 
@@ -141,6 +142,9 @@ Command add_sequence(CLI::App& app, Globals& g) {
     if (!g.quiet)
       std::fprintf(stderr, "F: %d vertices; %d frames at %g fps; neutral fitted in %.0f ms\n",
                    tracker.reference().n_vertices(), n, seq.fps, tracker.ms_neutral());
+    if (!tracker.neutral().reference_detected.empty() && !g.quiet)
+      std::fprintf(stderr, "F: base points found on %s by %s, as mimic landmarks finds them\n", seq.job.reference.c_str(),
+                   kMeshLandmarksDetector);
     GlbAnimationWriter glb(st->out + "/A.glb", tracker.reference(), seq.fps);
     // Every output appears at the end or not at all: the frames' OBJs go to temporary files as
     // they come (the batch keeps only their names) and are renamed with A.glb and sequence.json.

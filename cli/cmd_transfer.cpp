@@ -345,6 +345,9 @@ Command add_transfer(CLI::App& app, Globals& g) {
                    x.alignment.pairs);
     };
     if (!g.quiet) std::fprintf(stderr, "F: %d vertices, %d triangles\n", in.F.n_vertices(), in.F.n_faces());
+    if (!in.reference_detected.empty() && !g.quiet)
+      std::fprintf(stderr, "F: base points found on %s by %s, as mimic landmarks finds them\n", job.reference.c_str(),
+                   kMeshLandmarksDetector);
     if (neutral) describe(*neutral, "T (neutral)");
     describe(in, neutral ? "T (expression)" : "T");
     std::vector<std::string> filter_names;

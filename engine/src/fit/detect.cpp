@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <vector>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -63,14 +64,15 @@ void frontal_points(const DepthImage& depth, const Camera& cam, Detector& detect
   }
 }
 // Whether the points, looked up in the depth, have a nose: its tip nearer the camera than the
-// outer eye corners by a tenth of their distance apart (a face's is about a third, turned 30
-// degrees still a fifth; a wall's or a sheet's none). True where one of the three has no depth.
+// outer eye corners by a twentieth of their distance apart. A face's is a fifth to a third (a
+// pucker turned 20 degrees, with the points a few pixels off, still 0.09); a wall's none. True
+// where one of the three has no depth: nothing to tell.
 bool has_a_nose(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam) {
   if (px.rows() < kBasePointCount) return true;
   auto at = [&](int l) { return depth_pixel_point(depth, cam, px(l, 0), px(l, 1)); };
   const Vec3 right = at(0), left = at(9), tip = at(14);  // R_eye_outer_corner, L_eye_outer_corner, nose_tip
   if (!right.allFinite() || !left.allFinite() || !tip.allFinite()) return true;
-  return 0.5 * (right.z() + left.z()) - tip.z() >= 0.1 * (right - left).norm();
+  return 0.5 * (right.z() + left.z()) - tip.z() >= 0.05 * (right - left).norm();
 }
 }  // namespace
 
@@ -98,9 +100,9 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   const PixelBox hint = detection ? detection->face : PixelBox{};
   Detection d = detector->detect(grey, hint);
   // A video's detector follows the last face without searching, and fits a face's shape to
-  // whatever is there: lost, it is searched for again, and then nothing may be found.
-  if (d.found && !has_a_nose(d.pixels, depth, cam) && !hint.empty()) d = detector->detect(grey, PixelBox{});
-  if (d.found && !has_a_nose(d.pixels, depth, cam)) d.found = false, d.pixels.setConstant(std::numeric_limits<double>::quiet_NaN());
+  // whatever is there (a wall had a face): where that has no nose, the face is searched for
+  // again, and then nothing may be found. A search's face stands as it is.
+  if (d.found && !hint.empty() && !has_a_nose(d.pixels, depth, cam)) d = detector->detect(grey, PixelBox{});
   if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);
   if (d.found && opt.image.empty() && !(detection && detection->missing_ok)) {
     on = "views of " + opt.target;
