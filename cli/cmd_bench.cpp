@@ -201,6 +201,7 @@ Command add_bench(CLI::App& app, Globals& g) {
       ->check(CLI::Range(0, 50))
       ->capture_default_str();
   add_flow_options(*cmd, st->flow);  // the two-fit runs' (see 'mimic transfer --help')
+  add_gate_options(*cmd, st->flow);
   add_neutral_deform_option(*cmd, st->neutral_deform);
   show_preset_defaults(*cmd, {{kDefaultPreset, ""}});
   // Everything from -p on, the schedule options included, is for still cases only.

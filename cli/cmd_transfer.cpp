@@ -186,8 +186,11 @@ std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job) {
               ->capture_default_str(),
           cmd.add_option("--flow-rounds", job.flow_rounds, "point-to-plane rounds of the flow per expression")
               ->check(kPositive)
-              ->capture_default_str(),
-          cmd.add_option_function<std::vector<double>>(
+              ->capture_default_str()};
+}
+
+std::vector<CLI::Option*> add_gate_options(CLI::App& cmd, JobOptions& job) {
+  return {cmd.add_option_function<std::vector<double>>(
                  "--gate",
                  [&job](const std::vector<double>& v) {
                    if (v[0] < 0 || v[1] <= v[0])
@@ -198,7 +201,7 @@ std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job) {
                  "the neutral view's surface, moved from MOVED on (0,MOVED: off)")
               ->expected(2)
               ->delimiter(',')
-              ->default_str(std::to_string(job.gate.still) + "," + std::to_string(job.gate.moved)),
+              ->default_str("0,3"),
           cmd.add_option("--gate-rings", job.gate.rings, "rings of F the moved region grows by")
               ->check(kNonNegative)
               ->capture_default_str()};
@@ -275,6 +278,7 @@ Command add_transfer(CLI::App& app, Globals& g) {
        "it repairs the transfer of the change onto F"}};
   const char* const slide = "it follows the skin's motion from the neutral view to the expression";
   for (CLI::Option* o : add_flow_options(*cmd, st->job)) neutral_only.emplace_back(o, slide);
+  for (CLI::Option* o : add_gate_options(*cmd, st->job)) neutral_only.emplace_back(o, "it keeps the change between the two fits where B moved");
   cmd->add_option("--svg", st->svg_dir, "write one SVG per iteration into this folder (xy projection), and the last one as a PNG too");
   add_schedule_options(*cmd, st->job.schedule, true);
   add_depth_options(*cmd, st->job.depth);

@@ -151,6 +151,8 @@ void add_schedule_options(CLI::App& cmd, SchedulerOptions& s, bool pull_auto = f
 void add_depth_options(CLI::App& cmd, DepthOptions& d);
 // --flow-spacing, --flow-prior, --flow-rounds (JobOptions::flow_*), in that order.
 std::vector<CLI::Option*> add_flow_options(CLI::App& cmd, JobOptions& job);
+// --gate, --gate-rings (JobOptions::gate): a still's two fits only (a video has no gate yet).
+std::vector<CLI::Option*> add_gate_options(CLI::App& cmd, JobOptions& job);
 // --neutral-deform, as text in `spec`: the caller parses it into JobOptions::neutral_deformation
 // once the pipeline is resolved, over what a preset set.
 CLI::Option* add_neutral_deform_option(CLI::App& cmd, std::string& spec);
