@@ -46,12 +46,12 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
 // A still's points found again on renders of the depth's surface around the face `d` found,
 // looking along the camera's axis, as `mimic landmarks` finds A's: the face scaled to 60% of a
 // 480-pixel render and looked at a few times, shifted and scaled a little, the surface points
-// averaged. On the shared stills this took the two fits from 0.96 / 1.03 / 0.71 / 0.85 of the
-// lower baseline (the four identity pairs) to 0.80 / 0.71 / 0.80 / 0.83, and with
-// merge_unmoved_detections to 0.75 / 0.63 / 0.69 / 0.79 (docs/cli.md, "Detected base points"). Turning the view
-// until the detector scores best, as on a mesh, tilted the head and put the eyes 6 to 13 px low;
-// a front from the plane of the eye and mouth corners inherits their error (0.80 on the mean).
-// Rows the renders found no surface for keep the camera view's point.
+// averaged. With merge_unmoved_detections, it took the shared stills' two fits from 0.96 / 1.03
+// / 0.71 / 0.85 of the lower baseline (the four identity pairs) to 0.84 / 0.67 / 0.70 / 0.75
+// (docs/cli.md, "Detected base points"). Turning the view until the detector scores best, as on
+// a mesh, tilted the head and put the eyes 6 to 13 px low; a front from the plane of the eye and
+// mouth corners inherits their error. Rows the renders found no surface for keep the camera
+// view's point.
 void frontal_points(const DepthImage& depth, const Camera& cam, Detector& detector, Detection& d) {
   const int w = (d.face.u1 - d.face.u0) / 2, h = (d.face.v1 - d.face.v0) / 2;
   const Mesh surface = depth_mesh(depth, cam, {d.face.u0 - w, d.face.v0 - h, d.face.u1 + w, d.face.v1 + h});
@@ -102,7 +102,7 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   // A video's detector follows the last face without searching, and fits a face's shape to
   // whatever is there (a wall had a face): where that has no nose, the face is searched for
   // again. A video's frame whose points then have less of one than a tenth goes on without them,
-  // its pose the last frame's (with no base-point file, s01 went from 1.23 to 0.82 of the lower
+  // its pose the last frame's (with no base-point file, s01 went from 1.23 to 0.79 of the lower
   // baseline, s06 and s07 stayed at 0.57 and 0.55); a still keeps what the search found.
   if (d.found && !hint.empty() && !has_a_nose(d.pixels, depth, cam, 0.05)) d = detector->detect(grey, PixelBox{});
   if (d.found && detection && detection->missing_ok && !has_a_nose(d.pixels, depth, cam, 0.1))
