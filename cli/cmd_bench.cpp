@@ -258,13 +258,14 @@ Command add_bench(CLI::App& app, Globals& g) {
       std::string base_ref = dir + "/A_landmarks.txt";
       if (st->detect_ref) {  // once a case: every run of it reads the same file
         if (!mesh_detector) mesh_detector = g.registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
-        const MeshLandmarks m = find_mesh_landmarks(read_mesh(dir + "/A_neutral.obj"), *mesh_detector);
+        const Mesh A = read_mesh(dir + "/A_neutral.obj");
+        const MeshLandmarks m = find_mesh_landmarks(A, *mesh_detector);
         if (!m.found) input_error(dir + "/A_neutral.obj", "mimic landmarks finds no face on it (--detect-ref)");
         const auto& names = base_point_names();
         base_ref = (work / (name + "-A-base.txt")).string();
         std::ofstream(base_ref) << reference_base_text({names.begin(), names.end()}, m.vertex, m.points, "found by --detect-ref");
         BasePoints truth;
-        read_reference_base(dir + "/A_landmarks.txt", read_mesh(dir + "/A_neutral.obj"), truth);
+        read_reference_base(dir + "/A_landmarks.txt", A, truth);
         accuracy.add("A", name, m.points, truth.ref_anchor, st->unit_mm);
       }
       for (const auto& kind : st->kinds) {

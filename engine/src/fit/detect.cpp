@@ -63,16 +63,17 @@ void frontal_points(const DepthImage& depth, const Camera& cam, Detector& detect
     if (x.allFinite() && x.z() > 0) d.pixels.row(l) << cam.fx * x.x() / x.z() + cam.cx, cam.fy * x.y() / x.z() + cam.cy;
   }
 }
-// Whether the points, looked up in the depth, have a nose: its tip nearer the camera than the
-// outer eye corners by `ratio` of their distance apart. A face's is a fifth to a third (a pucker
-// turned 20 degrees, with the points a few pixels off, 0.09); a wall's none. True where one of
-// the three has no depth: nothing to tell.
-bool has_a_nose(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam, double ratio) {
-  if (px.rows() < kBasePointCount) return true;
+// How far the points, looked up in the depth, have a nose: how much nearer the camera its tip
+// is than the outer eye corners, over their distance apart. A face's is a fifth to a third (a
+// pucker turned 20 degrees, with the points a few pixels off, 0.09); a wall's none. Infinite
+// where one of the three has no depth: nothing to tell.
+double nose_height(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam) {
+  const double unknown = std::numeric_limits<double>::infinity();
+  if (px.rows() < kBasePointCount) return unknown;
   auto at = [&](int l) { return depth_pixel_point(depth, cam, px(l, 0), px(l, 1)); };
   const Vec3 right = at(0), left = at(9), tip = at(14);  // R_eye_outer_corner, L_eye_outer_corner, nose_tip
-  if (!right.allFinite() || !left.allFinite() || !tip.allFinite()) return true;
-  return 0.5 * (right.z() + left.z()) - tip.z() >= ratio * (right - left).norm();
+  if (!right.allFinite() || !left.allFinite() || !tip.allFinite()) return unknown;
+  return (0.5 * (right.z() + left.z()) - tip.z()) / (right - left).norm();
 }
 }  // namespace
 
@@ -104,9 +105,11 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   // again. A video's frame whose points then have less of one than a tenth goes on without them,
   // its pose the last frame's (with no base-point file, s01 went from 1.23 to 0.79 of the lower
   // baseline, s06 and s07 stayed at 0.57 and 0.55); a still keeps what the search found.
-  if (d.found && !hint.empty() && !has_a_nose(d.pixels, depth, cam, 0.05)) d = detector->detect(grey, PixelBox{});
-  if (d.found && detection && detection->missing_ok && !has_a_nose(d.pixels, depth, cam, 0.1))
-    d.found = false, d.pixels.setConstant(std::numeric_limits<double>::quiet_NaN());
+  if (d.found && detection && detection->missing_ok) {
+    double nose = nose_height(d.pixels, depth, cam);
+    if (nose < 0.05 && !hint.empty()) d = detector->detect(grey, PixelBox{}), nose = nose_height(d.pixels, depth, cam);
+    if (d.found && nose < 0.1) d.found = false, d.pixels.setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
   if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);
   if (d.found && opt.image.empty() && !(detection && detection->missing_ok)) {
     on = "views of " + opt.target;

@@ -74,7 +74,8 @@ MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size
     ++out.views_tried;
     if (c.det.found) best = c;
   }
-  if (!best.det.found)
+  const bool given_view = best.det.found;  // kept as it is: not searched, not turned
+  if (!given_view)
     for (const auto& axes : frames)
     for (int i = 0; i < 3; ++i)
       for (int s : {1, -1}) {
@@ -98,8 +99,8 @@ MeshLandmarks find_mesh_landmarks(const Mesh& mesh, Detector& detector, int size
 
   // Refine the front: small turns about the image's vertical and horizontal axes, while one
   // scores better (the detector scores a frontal face higher).
-  for (double step : {16.0, 8.0, 4.0}) {
-    if (front0.norm() > 0 && best.front == front0.normalized()) break;  // a given front stands
+  const std::vector<double> steps = given_view ? std::vector<double>{} : std::vector<double>{16.0, 8.0, 4.0};
+  for (double step : steps) {
     bool better = true;
     for (int round = 0; better && round < 4; ++round) {
       better = false;
