@@ -364,13 +364,20 @@ TEST_CASE("hostile: a PLY header OpenMesh's reader would read otherwise than it 
 }
 
 TEST_CASE("hostile: an OBJ vertex or face line that is not numbers is refused, naming the line") {
-  // OpenMesh's OBJ reader, the fallback, aborts on such faces (tests/regress/mesh/obj_garbage_vertex).
+  // OpenMesh's OBJ reader aborts on such faces (tests/regress/mesh/obj_garbage_vertex,
+  // obj_face_keyword_vtab), so mimic reads every OBJ itself.
   const Case c;
   const std::string obj = c.dir + "/garbage.obj";
   write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 zz\nf 1 2 3\n");
   expect_error(c.args("-r " + obj), obj + ": line 3: a vertex needs three numbers 'v x y z'", c.out);
   write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2\n");
   expect_error(c.args("-r " + obj), obj + ": line 5: a face needs at least 3 vertices", c.out);
+  // A vertical tab separates words, as in a stream: this face's first vertex is '/1', not a number.
+  write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf\v/1 2 3\n");
+  expect_error(c.args("-r " + obj), obj + ": line 4: a face's vertices are numbered from 1 ('f 1 2 3')", c.out);
+  write_file(obj, std::string("v 0 0 0\n\0v 1 0 0\n", 18));
+  expect_error(c.args("-r " + obj), obj + ": line 2: not an OBJ line (a keyword with a byte that is not printable "
+                                          "text; is the file binary?)", c.out);
 }
 
 TEST_CASE("hostile: a NaN strategy parameter and an integer out of int's range are refused") {

@@ -88,8 +88,9 @@ Mesh load_openmesh(const std::string& path, bool allow_no_faces) {
   quiet_openmesh();
   TriMesh m;
   OpenMesh::IO::Options opt;
-  if (ext == ".obj" && !read_simple_obj(path, m)) m = TriMesh();
-  if (m.n_vertices() == 0) {
+  if (ext == ".obj") {
+    read_obj(path, m);
+  } else {
     const long long claimed = check_header_counts(path, ext);  // OpenMesh's readers reserve what a header claims
     if (!OpenMesh::IO::read_mesh(m, path, opt)) input_error(path, "not a readable mesh");
     // OpenMesh drops a face that repeats a vertex or names one that does not exist, quietly

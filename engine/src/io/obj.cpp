@@ -23,27 +23,27 @@
 
 namespace mimic::io_detail {
 
-// The OBJ files mimic meets (v and f lines, with vt, vn, groups, smoothing and materials to
-// skip), in one pass over the file in memory. OpenMesh's reader takes about 60 ms on a face of
-// 9.4k vertices: it reads the file twice, line by line through streams. Faces go through
-// OpenMesh's importer, as its reader does, so invalid and non-manifold faces fare the same.
-// A v or f line that is not numbers is an error naming the line. Any other keyword makes it
-// return false, with `m` to be discarded, after checking every v and f line (then OpenMesh's
-// reader decides): that reader asserts (aborts) on a face whose vertices did not parse, which
-// fuzz_mesh found (tests/regress/mesh/obj_garbage_vertex).
-bool read_simple_obj(const std::string& path, TriMesh& m) {
+// An OBJ file in one pass over the file in memory: v and f lines are read, every other keyword
+// (vt, vn, groups, smoothing, materials, free-form lines mimic has no use for) is skipped.
+// OpenMesh's reader takes about 60 ms on a face of 9.4k vertices, reading the file twice line
+// by line through streams, and it asserts (aborts) on a face whose vertices did not parse, which
+// fuzz_mesh found twice (tests/regress/mesh/obj_garbage_vertex, obj_face_keyword_vtab): so it
+// is never called on an OBJ. Faces go through OpenMesh's importer, as its reader does, so
+// invalid and non-manifold faces fare the same. A v or f line that is not numbers, or a keyword
+// that is not a printable word, is an error naming the line.
+void read_obj(const std::string& path, TriMesh& m) {
   require_size(path);
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in && !in.eof()) return false;
+  if (!in && !in.eof()) input_error(path, "could not be read");
   OpenMesh::IO::ImporterT<TriMesh> importer(m);
   std::vector<TriMesh::VertexHandle> face;
-  bool other = false;
   long line = 0;
   auto bad = [&](const std::string& what) { input_error(path, "line " + std::to_string(line) + ": " + what); };
   const char* p = text.data();
   const char* const end = p + text.size();
-  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  // What a stream's >> skips, as OpenMesh's reader and other tools split an OBJ line.
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
   while (p < end) {
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
     if (!eol) eol = end;
@@ -92,13 +92,12 @@ bool read_simple_obj(const std::string& path, TriMesh& m) {
       if (!importer.add_face(face).is_valid() || static_cast<long>(m.n_vertices()) != nv)
         bad("the face makes the mesh non-manifold: one of its edges already has two faces or runs "
             "the same way as its neighbour's (flipped orientation), or a corner would join two fans");
-    } else if (!(key.empty() || key[0] == '#' || key == "vt" || key == "vn" || key == "g" || key == "o" || key == "s" ||
-                 key == "usemtl" || key == "mtllib")) {
-      other = true;
+    } else if (!key.empty() && key[0] != '#' &&
+               !std::all_of(key.begin(), key.end(), [](char c) { return c > ' ' && c < 127; })) {
+      bad("not an OBJ line (a keyword with a byte that is not printable text; is the file binary?)");
     }
     p = eol + 1;
   }
-  return !other;
 }
 
 }  // namespace mimic::io_detail

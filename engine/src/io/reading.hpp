@@ -59,7 +59,7 @@ std::string quote(std::string_view w);
 
 // Formats, each in its own file. The header checks return the faces a header claims (-1
 // where it says nothing); OpenMesh's readers reserve what it claims before reading the data.
-bool read_simple_obj(const std::string& path, TriMesh& m);  // obj.cpp
+void read_obj(const std::string& path, TriMesh& m);         // obj.cpp
 long long check_ply_header(const std::string& path);        // ply.cpp
 long long check_off_header(const std::string& path);        // off.cpp
 // ply.cpp: a PLY point cloud; false if the PLY holds faces (so it should be read as a mesh).
