@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include "commands.hpp"
@@ -250,6 +251,20 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::unique_ptr<Detector> detector, mesh_detector;  // with --detect, --detect-ref: made once
     PointAccuracy accuracy;  // of what they found
     RunProgress progress(g, static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
+    // A detector that finds no face fails that case's runs (the table says why), as a run that
+    // fails does; the bench goes on.
+    auto fail_runs = [&](const std::string& name, const std::string& kind, const std::string& why) {
+      for (const auto& p : st->pipelines)
+        for (const auto& t : st->transfers) {
+          progress.start(name + " " + kind + " " + p);
+          Row r{name, kind, p, t};
+          r.ok = false;
+          r.error = why;
+          progress.clear();
+          if (!g.quiet) std::cerr << name << " " << kind << " " << p << ": " << why << std::endl;
+          rows.push_back(r);
+        }
+    };
     for (const auto& dir : cases) {
       const std::string name = fs::path(dir).filename().string();
       const Mesh A_truth = read_mesh(dir + "/A_expr_groundtruth.obj");
@@ -260,7 +275,10 @@ Command add_bench(CLI::App& app, Globals& g) {
         if (!mesh_detector) mesh_detector = g.registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
         const Mesh A = read_mesh(dir + "/A_neutral.obj");
         const MeshLandmarks m = find_mesh_landmarks(A, *mesh_detector);
-        if (!m.found) input_error(dir + "/A_neutral.obj", "mimic landmarks finds no face on it (--detect-ref)");
+        if (!m.found) {
+          for (const auto& kind : st->kinds) fail_runs(name, kind, dir + "/A_neutral.obj: mimic landmarks finds no face on it (--detect-ref)");
+          continue;
+        }
         const auto& names = base_point_names();
         base_ref = (work / (name + "-A-base.txt")).string();
         std::ofstream(base_ref) << reference_base_text({names.begin(), names.end()}, m.vertex, m.points, "found by --detect-ref");
@@ -295,7 +313,15 @@ Command add_bench(CLI::App& app, Globals& g) {
         if (st->detect) job.base_target = base_neutral = "detect";
         if (st->detect && !detector) detector = g.registry.detector.create(job.detector);
         // For the fit RMS: T in F's frame, as the child sees it.
-        const Inputs in = load_inputs(job, nullptr, detector.get());
+        std::optional<Inputs> loaded;
+        try {
+          loaded = load_inputs(job, nullptr, detector.get());
+        } catch (const InputError& e) {
+          if (!st->detect) throw;  // the case's own files are broken: nothing to compare
+          fail_runs(name, kind, e.what());
+          continue;
+        }
+        const Inputs& in = *loaded;
         if (in.detection) {  // each detected pixel's point in the depth, against the case's own (camera frame)
           const DepthImage depth = read_depth_png(job.target);
           const Camera cam = read_camera(job.camera);

@@ -158,3 +158,30 @@ TEST_CASE("detect: two fits with no base-point file at all find A's and B's, and
   MESSAGE("c01 noisy, every base point detected: " << moving << " mm on the moving vertices, doing nothing " << nothing);
   CHECK(moving < 0.6 * nothing);
 }
+
+TEST_CASE("detect: a bench case whose depth shows no face fails its runs with the reason, and the bench goes on") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir(), wall = dir + "/wall_case";
+  // c01's files, its expression's depth a wall 70 cm away.
+  std::filesystem::create_directories(wall);
+  for (const auto& e : std::filesystem::directory_iterator(c))
+    if (e.path().filename() != "B_expr_depth.png") std::filesystem::create_symlink(e.path(), wall / e.path().filename());
+  write_png(wall + "/B_expr_depth.png", 640, 480, 16, PNG_COLOR_TYPE_GRAY, std::vector<int>(640 * 480, 700));
+  const auto r = run_mimic("-q bench --cases " + wall + " " + c + " --targets clean -p seed --detect -o " + dir + "/bench");
+  CAPTURE(r.out);
+  CHECK(r.code == 1);  // a failed run fails the bench, after the table is written
+  const auto j = nlohmann::json::parse(read_file(dir + "/bench.json"));
+  int failed = 0, scored = 0;
+  for (const auto& row : j["rows"]) {
+    if (row["case"] == "wall_case") {
+      CHECK(row.value("error", "").find("no face found in the shading of the depth") != std::string::npos);
+      ++failed;
+    } else if (row["pipeline"] == "seed") {
+      CHECK(row.contains("transfer"));
+      ++scored;
+    }
+  }
+  CHECK(failed == 1);
+  CHECK(scored == 1);
+}
