@@ -408,7 +408,7 @@ TEST_CASE("bad input: a mesh that is missing, empty, truncated, garbage, or has 
   std::string garbage;
   for (int i = 0; i < 1024; ++i) garbage += static_cast<char>((i * 37) % 256);  // fixed bytes, no newline structure
   write_file(obj, garbage);
-  expect_error(c.args("-r " + obj), obj + ": the mesh has no vertices", c.out);
+  expect_error(c.args("-r " + obj), obj + ": line 1: not an OBJ line", c.out);
   const std::string ply = c.dir + "/bad.ply";
   write_file(ply, garbage);
   expect_error(c.args("-r " + ply), ply + ": not a PLY file (no 'ply' magic)", c.out);
