@@ -153,6 +153,7 @@ Command add_bench(CLI::App& app, Globals& g) {
     std::uint32_t base_noise_seed = 1;
     bool detect = false;  // B's base points detected (dlib68) rather than the case's
     bool detect_ref = false;  // A's too (mimic landmarks), once a case
+    bool points_only = false;  // measure the detected points, run nothing
     int depth_smooth = 0;  // the depth images' denoising, pixels (DepthOptions::smooth)
     JobOptions flow;       // its flow_* options, for the two-fit runs
     std::string neutral_deform;  // theirs too (JobOptions::neutral_deformation), over a preset's
@@ -198,6 +199,9 @@ Command add_bench(CLI::App& app, Globals& g) {
                "A_landmarks.txt");
   cmd->add_flag("--detect", st->detect,
                "detect B's base points (dlib68, on a shading of each depth image) instead of reading the case's");
+  cmd->add_flag("--points-only", st->points_only,
+               "with --detect and/or --detect-ref: only measure the detected points against the case's (the table of "
+               "distances per point name), run no transfer (a detector's seconds, not a bench's minutes)");
   cmd->add_option("--depth-smooth", st->depth_smooth, "each run's --depth-smooth (see 'mimic transfer --help')")
       ->check(CLI::Range(0, 50))
       ->capture_default_str();
@@ -221,6 +225,8 @@ Command add_bench(CLI::App& app, Globals& g) {
       st->seq.out = st->out, st->seq.keep = st->keep, st->seq.unit_mm = st->unit_mm;
       return bench_sequences(g, st->seq);
     }
+    if (st->points_only && !st->detect && !st->detect_ref)
+      throw InputError("--points-only measures detected points, and there are none: add --detect and/or --detect-ref");
     if (cmd->count("--base-noise-seed") > 0 && !(st->base_noise > 0))
       throw InputError("--base-noise-seed seeds the noise of --base-noise, and there is none");
     // Each pipeline as it runs: a preset brings its schedule, and the options given here win.
@@ -250,7 +256,7 @@ Command add_bench(CLI::App& app, Globals& g) {
 
     std::unique_ptr<Detector> detector, mesh_detector;  // with --detect, --detect-ref: made once
     PointAccuracy accuracy;  // of what they found
-    RunProgress progress(g, static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
+    RunProgress progress(g, st->points_only ? 0 : static_cast<int>(cases.size() * st->kinds.size() * st->pipelines.size() * st->transfers.size()));
     // A detector that finds no face fails that case's runs (the table says why), as a run that
     // fails does; the bench goes on.
     auto fail_runs = [&](const std::string& name, const std::string& kind, const std::string& why) {
@@ -332,6 +338,7 @@ Command add_bench(CLI::App& app, Globals& g) {
           read_target_base(dir + "/B_landmarks" + sfx + ".txt", truth);
           accuracy.add("B", name + " " + kind, found, truth.target, 1000.0);  // the camera frame is in metres
         }
+        if (st->points_only) continue;
         check_same_topology(in.F, job.reference, A_truth, dir + "/A_expr_groundtruth.obj");
         check_same_topology(in.F, job.reference, B_truth, dir + "/B_expr_groundtruth.obj");
         const Points F = in.F.positions();

@@ -63,7 +63,7 @@ double median(std::vector<double> d) {
 
 }  // namespace
 
-TEST_CASE("landmarks: render_mesh sees a grid's surface from the front, shaded full where it faces the camera") {
+TEST_CASE("landmarks: render_mesh sees a grid's surface from the front, lit from above the camera") {
   const Mesh m = grid(11, 11, 0.1);  // 1 x 1 in z = 0
   const OrthoView view = view_of(m.positions(), Vec3::UnitZ(), Vec3::UnitY(), 64, 48, 0.5);
   CHECK(view.forward().isApprox(-Vec3::UnitZ()));
@@ -73,7 +73,16 @@ TEST_CASE("landmarks: render_mesh sees a grid's surface from the front, shaded f
   CHECK(r.covered(32, 24));
   CHECK_FALSE(r.covered(0, 0));  // black background
   CHECK(r.image.at(0, 0) == 0);
-  CHECK(r.image.at(32, 24) == 255);
+  // Facing the camera: a tenth ambient and the cosine of the light's 30 degrees above the view.
+  CHECK(r.image.at(32, 24) == static_cast<int>(255 * (0.1 + 0.9 * std::cos(M_PI / 6))));
+  // Turned 30 degrees up, toward the light: full; as far down: the cosine of 60 degrees.
+  for (const double deg : {30.0, -30.0}) {
+    Mesh turned = m;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(-deg * M_PI / 180, Vec3::UnitX()).toRotationMatrix();
+    turned.set_positions((m.positions() * R.transpose()).eval());
+    const MeshRender t = render_mesh(turned, view_of(turned.positions(), Vec3::UnitZ(), Vec3::UnitY(), 64, 48, 0.5));
+    CHECK(std::abs(t.image.at(32, 24) - (deg > 0 ? 255 : 255 * (0.1 + 0.9 * 0.5))) <= 1);
+  }
   const Vec3 c = r.surface_point(32, 24);
   CHECK(std::abs(c.z()) < 1e-9);
   const Eigen::Vector3d back = view.project(c);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mimic/depth/depth.hpp"
+#include "mimic/geometry/render.hpp"
 
 namespace mimic {
 
@@ -51,8 +52,9 @@ GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth) 
       if (at(u, v) == 0 || at(u - 1, v) == 0 || at(u + 1, v) == 0 || at(u, v - 1) == 0 || at(u, v + 1) == 0) continue;
       const Vec3 p = point(u, v);
       const Vec3 n = (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
-      // Lambertian, the light at the camera: the cosine between the normal and the ray.
-      const double s = std::abs(n.dot(p)) / (n.norm() * p.norm());
+      // Seen along the pixel's ray, the image's down made orthogonal to it.
+      const Vec3 fwd = p.normalized(), down = (Vec3::UnitY() - fwd.y() * fwd).normalized();
+      const double s = shade(n.normalized(), fwd, down);
       if (std::isfinite(s)) img.pixels[static_cast<size_t>(v) * W + u] = static_cast<uint8_t>(std::min(255.0, 255.0 * s));
     }
   return img;

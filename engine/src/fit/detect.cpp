@@ -1,6 +1,9 @@
 // fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This file: a job's base points found by a detector, and what it writes of them.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <vector>
@@ -43,6 +46,44 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
   }
   return chosen;
 }
+// Each pixel's point in the depth (camera frame), NaN where it has none.
+Points depth_points(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam) {
+  Points at(px.rows(), 3);
+  for (int l = 0; l < px.rows(); ++l) at.row(l) = depth_pixel_point(depth, cam, px(l, 0), px(l, 1)).transpose();
+  return at;
+}
+
+// The view a detector sees B's face best from, in the camera's frame: turned about the camera's
+// vertical and its axis until B's eyes lie level across it, as A's do across A's face. B's
+// left-right axis is A's (from its eye corners), turned by the rigid motion that takes B's
+// stable points (eye corners and nose, `px` looked up in the depth) onto A's, robustly (RANSAC:
+// a few wrong points do not turn it). The camera's pitch is kept: a face's own front is not
+// defined up and down (the plane of the eyes and the mouth leans some 15 degrees back from
+// the way the face looks), and a camera sees a face about level. Unchanged where fewer than 6
+// points have depth; at most 40 degrees off the camera's axis, beyond which the camera did not
+// see what the view would show.
+void face_front(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam, const BasePoints& base, Vec3& front,
+                Vec3& up) {
+  const Points& A = base.ref_anchor;
+  if (px.rows() < kBasePointCount || A.rows() < kBasePointCount) return;
+  const Points at = depth_points(px, depth, cam);
+  std::vector<int> rows;
+  for (int l : kStableRows)
+    if (at.row(l).allFinite() && A.row(l).allFinite()) rows.push_back(l);
+  if (rows.size() < 6) return;
+  const Points src = at(rows, Eigen::all), dst = A(rows, Eigen::all);
+  const Eigen::Matrix3d R = align_base_points(src, dst, "rigid").transform.rotation;  // camera -> A
+  const Vec3 right_A = 0.5 * (A.row(6) + A.row(9) - A.row(0) - A.row(3)).transpose();  // R eye to L eye
+  if (!right_A.allFinite() || !(right_A.norm() > 0)) return;
+  const Vec3 r = (R.transpose() * right_A).normalized(), axis(0, 0, -1);
+  Vec3 f = axis - axis.dot(r) * r;
+  if (!(f.norm() > 1e-6)) return;
+  f.normalize();
+  const double limit = 40.0 * M_PI / 180.0, angle = std::acos(std::clamp(f.dot(axis), -1.0, 1.0));
+  if (angle > limit) f = Eigen::AngleAxisd(angle - limit, f.cross(axis).normalized()) * f;
+  front = f, up = f.cross(r).normalized();
+}
+
 // A still's points found again on renders of the depth's surface around the face `d` found,
 // looking along the camera's axis, as `mimic landmarks` finds A's: the face scaled to 60% of a
 // 480-pixel render and looked at a few times, shifted and scaled a little, the surface points
@@ -52,11 +93,13 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
 // a mesh, tilted the head and put the eyes 6 to 13 px low; a front from the plane of the eye and
 // mouth corners inherits their error. Rows the renders found no surface for keep the camera
 // view's point.
-void frontal_points(const DepthImage& depth, const Camera& cam, Detector& detector, Detection& d) {
+void frontal_points(const DepthImage& depth, const Camera& cam, const BasePoints& base, Detector& detector, Detection& d) {
   const int w = (d.face.u1 - d.face.u0) / 2, h = (d.face.v1 - d.face.v0) / 2;
   const Mesh surface = depth_mesh(depth, cam, {d.face.u0 - w, d.face.v0 - h, d.face.u1 + w, d.face.v1 + h});
   if (surface.n_faces() == 0) return;
-  const MeshLandmarks m = find_mesh_landmarks(surface, detector, 480, 320, Vec3(0, 0, -1), Vec3(0, -1, 0));
+  Vec3 front(0, 0, -1), up(0, -1, 0);
+  face_front(d.pixels, depth, cam, base, front, up);
+  const MeshLandmarks m = find_mesh_landmarks(surface, detector, 480, 320, front, up);
   if (!m.found) return;
   for (int l = 0; l < m.surface.rows() && l < d.pixels.rows(); ++l) {
     const Vec3 x = m.surface.row(l).transpose();
@@ -113,7 +156,7 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);
   if (d.found && opt.image.empty() && !(detection && detection->missing_ok)) {
     on = "views of " + opt.target;
-    frontal_points(depth, cam, *detector, d);
+    frontal_points(depth, cam, base, *detector, d);
   }
   if (!d.found && detection && detection->missing_ok) {
     pixels = d.pixels;

@@ -8,6 +8,9 @@
 
 namespace mimic::fit_detail {
 
+// kStableBasePoints in mimic's order, in which a detector's points come: the eye corners, the nose.
+inline constexpr int kStableRows[] = {0, 3, 6, 9, 12, 13, 14, 15, 16, 17, 18, 19};
+
 // The target's base points found by `detector` in opt.image, or in a shading of `depth`, as
 // pixels (#L by 2) in `pixels`, L being the reference side's count. No face found: an
 // InputError naming the image, unless detection->missing_ok (then the pixels are NaN).

@@ -8,6 +8,10 @@
 
 namespace mimic {
 
+namespace {
+constexpr double kLightAbove = 30.0 * M_PI / 180.0;  // radians
+}  // namespace
+
 Eigen::Vector3d OrthoView::project(const Vec3& x) const {
   const Vec3 d = x - centre;
   return {d.dot(right) * scale + 0.5 * (width - 1), d.dot(down) * scale + 0.5 * (height - 1), d.dot(forward())};
@@ -24,6 +28,15 @@ Vec3 MeshRender::surface_point(int u, int v) const {
          (v - 0.5 * (view.height - 1)) / view.scale * view.down + z * view.forward();
 }
 
+double shade(const Vec3& normal, const Vec3& forward, const Vec3& down) {
+  // Measured on the shared cases, against lighting from the camera: dlib68's points on B's
+  // depth views, median 4.5 -> 3.7 mm from the cases' own; A's on its mesh 2.21 -> 2.02 mm;
+  // s01's video with no base-point file 0.79 -> 0.61 of the lower baseline (docs/cli.md).
+  const Vec3 light = std::cos(kLightAbove) * forward + std::sin(kLightAbove) * down;  // the way it travels
+  const Vec3 n = normal.dot(forward) > 0 ? Vec3(-normal) : normal;                    // toward the viewer
+  return 0.1 + 0.9 * std::max(0.0, -n.dot(light));
+}
+
 MeshRender render_mesh(const Mesh& mesh, const OrthoView& view) {
   MeshRender r;
   r.view = view;
@@ -37,10 +50,10 @@ MeshRender render_mesh(const Mesh& mesh, const OrthoView& view) {
   const Triangles F = mesh.faces();
   const Vec3 fwd = view.forward();
   std::vector<Eigen::Vector3d> q(P.rows());
-  std::vector<double> lit(P.rows());  // |cos| of each vertex normal with the view direction
+  std::vector<double> lit(P.rows());
   for (int i = 0; i < P.rows(); ++i) {
     q[i] = view.project(P.row(i).transpose());
-    lit[i] = std::abs(mesh.normal(i).dot(fwd));
+    lit[i] = shade(mesh.normal(i), fwd, view.down);
   }
   for (int f = 0; f < F.rows(); ++f) {
     const Eigen::Vector3d &a = q[F(f, 0)], &b = q[F(f, 1)], &c = q[F(f, 2)];

@@ -48,9 +48,9 @@ Vec3 depth_pixel_point(const DepthImage& depth, const Camera& cam, double u, dou
 // kd-tree: T gets its tree once it is in F's frame.
 void onto_depth_surface(const Target& T, const Camera& cam, Points& points, double search = 2);
 
-// The depth as a face would look lit from the camera (Lambertian, its normals from the depth
-// averaged over (2 smooth + 1)^2 pixels), black where there is no depth: what a detector can
-// find a face in when there is no intensity image. Same size as `depth`.
+// The depth as a face would look lit from above the camera (shade(), render.hpp; its normals
+// from the depth averaged over (2 smooth + 1)^2 pixels), black where there is no depth: what a
+// detector can find a face in when there is no intensity image. Same size as `depth`.
 GreyImage depth_shading(const DepthImage& depth, const Camera& cam, int smooth = 2);
 // The depth image's pixels within `box` (pixels, clamped to the image) as a triangle mesh in the
 // camera frame (metres), denoised as depth_shading does: a vertex a valid pixel, two triangles a

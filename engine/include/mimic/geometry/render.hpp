@@ -26,8 +26,7 @@ struct OrthoView {
 
 struct MeshRender {
   OrthoView view;
-  // Lambertian shading with the light at the camera (|cos| between the interpolated vertex
-  // normal and the view direction: both sides lit), 0 where no triangle: width x height.
+  // shade() of each visible point (1 to 255 on the mesh), 0 where no triangle: width x height.
   GreyImage image;
   std::vector<int> triangle;  // per pixel (v * width + u): the visible triangle's id, -1 where none
   std::vector<double> depth;  // per pixel: its depth along forward from the centre, world units
@@ -35,6 +34,14 @@ struct MeshRender {
   // The surface point seen at pixel (u, v) (world units); NaN where no triangle.
   Vec3 surface_point(int u, int v) const;
 };
+
+// How bright a surface of unit `normal` looks, in [0, 1], seen along the unit `forward` with
+// `down` (unit, orthogonal to it) down in the image: Lambertian, a tenth ambient, the light 30
+// degrees above the view direction, as the faces in the photographs a detector learned from are
+// lit. Lit from the camera, a face's eye sockets, nostrils and the line between its lips are as
+// bright as its cheeks. The normal is turned to face the viewer (a winding may go either way).
+// render_mesh and depth_shading both shade so.
+double shade(const Vec3& normal, const Vec3& forward, const Vec3& down);
 
 // `mesh` (its current positions) seen by `view`: every triangle, nearest wins.
 MeshRender render_mesh(const Mesh& mesh, const OrthoView& view);
