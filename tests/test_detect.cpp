@@ -187,3 +187,20 @@ TEST_CASE("detect: a bench case whose depth shows no face fails its runs with th
   CHECK(failed == 1);
   CHECK(scored == 1);
 }
+
+TEST_CASE("detect: bench --points-only measures the detected points against the case's and runs nothing") {
+  const std::string faces = shared_faces();
+  MIMIC_REQUIRE_SHARED(faces);
+  const std::string c = faces + kCase, dir = temp_dir();
+  const auto r = run_mimic("-q bench --cases " + c + " --targets noisy --detect --points-only -o " + dir + "/points");
+  CAPTURE(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(read_file(dir + "/points.json"));
+  CHECK(j["rows"].empty());
+  const auto& b = j["detected_points"]["B"];
+  CHECK(b["per_view"].size() == 1);
+  CHECK(b["per_point"].contains("nose_tip"));
+  CHECK(b["median_mm"].get<double>() < 6.0);  // c01 noisy: 3.9 mm measured
+  expect_error("-q bench --cases " + c + " --points-only -o " + dir + "/none", "--points-only measures detected points",
+               dir + "/none.json");
+}

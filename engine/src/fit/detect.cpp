@@ -1,6 +1,5 @@
 // fit: one expression fitted onto F: alignment, the plan, the scheduler, guard and untangle, the job.
 // This file: a job's base points found by a detector, and what it writes of them.
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -85,9 +84,9 @@ void face_front(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camer
 }
 
 // A still's points found again on renders of the depth's surface around the face `d` found,
-// looking along the camera's axis, as `mimic landmarks` finds A's: the face scaled to 60% of a
-// 480-pixel render and looked at a few times, shifted and scaled a little, the surface points
-// averaged. With merge_unmoved_detections, it took the shared stills' two fits from 0.96 / 1.03
+// looking along the camera's axis turned level (face_front), as `mimic landmarks` finds A's:
+// the face scaled to 60% of a 480-pixel render and looked at a few times, shifted and scaled a
+// little, the surface points averaged. With merge_unmoved_detections, it took the shared stills' two fits from 0.96 / 1.03
 // / 0.71 / 0.85 of the lower baseline (the four identity pairs) to 0.84 / 0.67 / 0.70 / 0.75
 // (docs/cli.md, "Detected base points"). Turning the view until the detector scores best, as on
 // a mesh, tilted the head and put the eyes 6 to 13 px low; a front from the plane of the eye and

@@ -31,7 +31,7 @@ Vec3 MeshRender::surface_point(int u, int v) const {
 double shade(const Vec3& normal, const Vec3& forward, const Vec3& down) {
   // Measured on the shared cases, against lighting from the camera: dlib68's points on B's
   // depth views, median 4.5 -> 3.7 mm from the cases' own; A's on its mesh 2.21 -> 2.02 mm;
-  // s01's video with no base-point file 0.79 -> 0.61 of the lower baseline (docs/cli.md).
+  // s01's video with no base-point file 0.79 -> 0.57 of the lower baseline (docs/cli.md).
   const Vec3 light = std::cos(kLightAbove) * forward + std::sin(kLightAbove) * down;  // the way it travels
   const Vec3 n = normal.dot(forward) > 0 ? Vec3(-normal) : normal;                    // toward the viewer
   return 0.1 + 0.9 * std::max(0.0, -n.dot(light));
