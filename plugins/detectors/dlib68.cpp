@@ -54,6 +54,9 @@ class Dlib68 final : public Detector {
     // frame, and the predictor costs about a millisecond where the face search costs 50),
     // kept only if the face it finds is as large as the last; the face search every
     // `redetect` frames, or when that fails, first around the last face, then everywhere.
+    // Every 20 frames rather than 10 took the shared videos with no base-point file from 0.568 /
+    // 0.560 / 0.569 of the lower baseline to 0.544 / 0.550 / 0.509, jitter as low or lower, and
+    // detection from 10-13 to 9-11 ms a frame (30: s01's jitter 1.4 -> 2.7 times the truth's).
     bool tracked = false;
     if (!near.empty() && tracked_ < redetect_) {
       face = dlib::rectangle(near.u0, near.v0, near.u1 - 1, near.v1 - 1);
@@ -167,7 +170,7 @@ StrategyInfo<Detector> dlib68_info() {
           "dlib's HOG face detector and 68-point shape predictor (iBUG 300-W markup); mimic's 32 are iBUG 28-59",
           {{"model", ParamType::Text, kDefaultModel, "the shape predictor model file (dlib's format, 68 points)", {}},
            {"upsample", ParamType::Int, "1", "times the image is doubled before the face search (0-2): faces under 80 px need it", {}},
-           {"redetect", ParamType::Int, "10", "a video's frames between face searches: the predictor follows the last face in between", {}},
+           {"redetect", ParamType::Int, "20", "a video's frames between face searches: the predictor follows the last face in between", {}},
            {"threshold", ParamType::Double, "-0.6", "the face detector's score threshold (the best face above it is taken); lower finds more faces in a shading, and more wrong ones", {}}},
           [](const Params& p) { return std::make_unique<Dlib68>(p); }};
 }
