@@ -22,6 +22,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// Each pixel's point in the depth (camera frame), NaN where it has none.
+Points depth_points(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam) {
+  Points at(px.rows(), 3);
+  for (int l = 0; l < px.rows(); ++l) at.row(l) = depth_pixel_point(depth, cam, px(l, 0), px(l, 1)).transpose();
+  return at;
+}
+
 // Of the detection's fits (its points and its alternatives), the one whose points, looked up in
 // the depth, F's base points fit best by a similarity: B's face is not A's, but it is a face, and
 // a fit with a contour on the neck or the cheek is not one. The RMS over the points both have,
@@ -32,12 +39,10 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
   std::vector<const Eigen::MatrixX2d*> fits{&d.pixels};
   for (const auto& a : d.alternatives) fits.push_back(&a);
   for (const Eigen::MatrixX2d* px : fits) {
+    const Points at = depth_points(*px, depth, cam);
     std::vector<int> rows;
-    Points at(px->rows(), 3);
-    for (int l = 0; l < px->rows() && l < base.size(); ++l) {
-      at.row(l) = depth_pixel_point(depth, cam, (*px)(l, 0), (*px)(l, 1)).transpose();
+    for (int l = 0; l < px->rows() && l < base.size(); ++l)
       if (at.row(l).allFinite() && base.ref_anchor.row(l).allFinite()) rows.push_back(l);
-    }
     if (rows.size() < 8) continue;
     const Points src = at(rows, Eigen::all), dst = base.ref_anchor(rows, Eigen::all);
     const double rms = residual_rms(umeyama(src, dst, true), src, dst);
@@ -45,13 +50,6 @@ Eigen::MatrixX2d most_face_like(const Detection& d, const DepthImage& depth, con
   }
   return chosen;
 }
-// Each pixel's point in the depth (camera frame), NaN where it has none.
-Points depth_points(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camera& cam) {
-  Points at(px.rows(), 3);
-  for (int l = 0; l < px.rows(); ++l) at.row(l) = depth_pixel_point(depth, cam, px(l, 0), px(l, 1)).transpose();
-  return at;
-}
-
 // The view a detector sees B's face best from, in the camera's frame: turned about the camera's
 // vertical and its axis until B's eyes lie level across it, as A's do across A's face. B's
 // left-right axis is A's (from its eye corners), turned by the rigid motion that takes B's
@@ -86,9 +84,9 @@ void face_front(const Eigen::MatrixX2d& px, const DepthImage& depth, const Camer
 // A still's points found again on renders of the depth's surface around the face `d` found,
 // looking along the camera's axis turned level (face_front), as `mimic landmarks` finds A's:
 // the face scaled to 60% of a 480-pixel render and looked at a few times, shifted and scaled a
-// little, the surface points averaged. With merge_unmoved_detections, it took the shared stills' two fits from 0.96 / 1.03
-// / 0.71 / 0.85 of the lower baseline (the four identity pairs) to 0.84 / 0.67 / 0.70 / 0.75
-// (docs/cli.md, "Detected base points"). Turning the view until the detector scores best, as on
+// little, the surface points averaged. With merge_unmoved_detections, it took the shared
+// stills' two fits from 0.96 / 1.03 / 0.71 / 0.85 of the lower baseline (the four identity
+// pairs) to 0.84 / 0.67 / 0.70 / 0.75 (docs/cli.md, "Detected base points"). Turning the view until the detector scores best, as on
 // a mesh, tilted the head and put the eyes 6 to 13 px low; a front from the plane of the eye and
 // mouth corners inherits their error. Rows the renders found no surface for keep the camera
 // view's point.
