@@ -188,6 +188,13 @@ struct GridCase {
 
 // `rel` under the shared data folder beside the checkout (../shared), whether or not it exists.
 inline std::string shared_path(const std::string& rel) { return std::string(MIMIC_SHARED_DIR) + "/" + rel; }
+// `mimic sequence --obj`'s mesh of frame `k` in the output folder `out`.
+inline std::string frame_obj(const std::string& out, int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/frame_%04d.obj", k);
+  return out + name;
+}
+
 // The shared face cases; a test reading them starts with MIMIC_REQUIRE_SHARED(faces).
 inline std::string shared_faces() { return shared_path("data/faces"); }
 

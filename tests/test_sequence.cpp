@@ -34,6 +34,7 @@ namespace fs = std::filesystem;
 namespace {
 
 using test::contains;
+using test::frame_obj;
 using test::run_mimic;
 using test::write_file;
 
@@ -280,12 +281,6 @@ SyntheticRun run_synthetic(bool shocks) {
 const SyntheticRun& synthetic_run() {
   static const SyntheticRun run = run_synthetic(true);
   return run;
-}
-
-std::string frame_obj(const std::string& out, int k) {
-  char name[32];
-  std::snprintf(name, sizeof name, "/frame_%04d.obj", k);
-  return out + name;
 }
 
 // Every file under `dir` (hidden ones too); none if it does not exist.

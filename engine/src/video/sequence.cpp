@@ -139,7 +139,7 @@ struct SequenceTracker::State {
   // neutral frame's noise, which would otherwise come back in every frame as expression.
   Points base_shift;
   std::vector<int> rest_frames;   // the frames around the neutral one found at rest
-  std::map<int, Similarity> rest_pose;  // their poses, found once
+  std::map<int, Similarity> rest_pose;  // their poses, found once, and the neutral frame's
   std::vector<double> taps;       // the low-pass over time, 2m + 1
   std::vector<double> flow_taps;  // the flow's, at its own cut-off (empty with the flow off)
   // The fitted frames the low-passes still need (from frame `first` on): each one's result as
@@ -232,6 +232,8 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.pose = s.neutral.alignment.transform;
+  // The neutral frame's pose onto the neutral view is the neutral's own alignment, exactly.
+  if (!opt_.job.has_neutral()) s.rest_pose[opt_.neutral_frame] = s.pose;
   s.ref_side = s.neutral.base;
   s.ref_side.target.setConstant(std::numeric_limits<double>::quiet_NaN());
   s.last_seen = Points::Constant(s.ref_side.size(), 3, std::numeric_limits<double>::quiet_NaN());
@@ -260,7 +262,8 @@ void SequenceTracker::rest_base_points() {
   };
   add(nb, Similarity{});
   const int n0 = opt_.neutral_frame, n = frames(), reach = static_cast<int>(std::lround(opt_.rest_seconds * opt_.fps));
-  for (int dir : {1, -1})
+  for (int dir : {1, -1}) {
+    if (s.neutral.detection) s.last_face = s.neutral.detection->face;  // each way from the neutral's face
     for (int j = n0 + dir; j >= 0 && j < n && std::abs(j - n0) <= reach; j += dir) {
       FrameReport r;
       const Posed f = pose_frame(j, opt_.icp, r, s.raw_surface.size() == 0);
@@ -269,6 +272,7 @@ void SequenceTracker::rest_base_points() {
       s.rest_frames.push_back(j);
       s.rest_pose[j] = f.pose;
     }
+  }
   std::sort(s.rest_frames.begin(), s.rest_frames.end());
   s.raw_surface = Target{};
   for (int l = 0; l < nb.size(); ++l)
@@ -387,6 +391,17 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
     if (d.found) s.last_face = d.face;
     r.detected = d.found;
     r.ms_detect = d.ms;
+    if (!opt_.job.has_neutral() && i == opt_.neutral_frame) {
+      // The neutral frame is the neutral view: its base points are the neutral's, found once
+      // with a still's care, and the next frame's face is looked for where they were. Tracked
+      // anew after the rest frames (rest_base_points) had moved the face on, s01's came out 2
+      // to 10 cm off, its pose 40 cm, and its first five frames' fits 14-20 mm.
+      const Similarity back = s.neutral.alignment.transform.inverse();
+      f.b.target.setConstant(std::numeric_limits<double>::quiet_NaN());
+      for (int l = 0; l < f.b.size(); ++l)
+        if (s.neutral.base.usable(l)) f.b.target.row(l) = back.apply(s.neutral.base.target.row(l).transpose()).transpose();
+      if (s.neutral.detection) s.last_face = s.neutral.detection->face;
+    }
   } else {
     read_view(v, f.T, f.b);
   }
