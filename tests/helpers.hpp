@@ -218,11 +218,12 @@ inline Eigen::MatrixX2d projected_base_points(const std::string& dir, const std:
   return out;
 }
 
-// `mimic sequence` options for `count` frames of the shared video from frame `first` on (noisy
+// `mimic sequence` options for `count` frames of a shared video from frame `first` on (noisy
 // depth, `bases` base points: clean, noisy or detector), read from list files written into `dir`;
 // add -o. Check MIMIC_REQUIRE_SHARED(shared_path("data/sequences")) first.
-inline std::string shared_sequence_args(const std::string& dir, int first, int count, const std::string& bases) {
-  const std::string s = shared_path("data/sequences/s01_talk_A-id0_B-id1/");
+inline std::string shared_sequence_args(const std::string& dir, int first, int count, const std::string& bases,
+                                        const std::string& video = "s01_talk_A-id0_B-id1") {
+  const std::string s = shared_path("data/sequences/" + video + "/");
   std::string frames, base;
   for (int k = first; k < first + count; ++k) {
     char name[32];

@@ -420,6 +420,30 @@ TEST_CASE("sequence: base points seen in the frames at rest next to the neutral 
   CHECK(all_averaged < 0.9 * all_alone);
 }
 
+TEST_CASE("sequence: A rests where B rests, and a slow sneer is not taken for rest (shared video s07, 30 frames)") {
+  const std::string seqs = mimic::test::shared_path("data/sequences");
+  MIMIC_REQUIRE_SHARED(seqs);
+  // s07: B rests for frames 0-9 (sequence.json's neutral_frames), then sneers, slowly: the
+  // truth moves 600 vertices by a millimetre at frame 12, 3,000 at frame 16.
+  const std::string dir = mimic::test::temp_dir(), out = dir + "/out";
+  const auto r = run_mimic("-q " + mimic::test::shared_sequence_args(dir, 0, 30, "noisy", "s07_perform_A-id7_B-id5") +
+                           " --obj -o " + out);
+  REQUIRE(r.code == 0);
+  const auto rest = nlohmann::json::parse(test::read_file(out + "/sequence.json"))["neutral_fit"]["rest_frames"].get<std::vector<int>>();
+  CAPTURE(nlohmann::json(rest).dump());
+  // Measured: frames 1-14. The test on the pixels as read took 1-29, the sneer's peak included,
+  // and averaged its base points into the rest.
+  for (int k = 1; k <= 9; ++k) CHECK(std::count(rest.begin(), rest.end(), k) == 1);
+  CHECK(std::none_of(rest.begin(), rest.end(), [](int k) { return k >= 16; }));
+  // The truth is F itself on frames 0-9. Measured: 0.14 mm on the mean over their vertices;
+  // 0.40 before the frames' motion was taken from where their fit puts B at rest.
+  const Points P = read_mesh(mimic::test::shared_path("data/sequences/s07_perform_A-id7_B-id5/A_neutral.obj")).positions();
+  double sum = 0;
+  for (int k = 0; k <= 9; ++k) sum += (read_mesh(frame_obj(out, k)).positions() - P).rowwise().norm().mean();
+  MESSAGE("rest frames 0-9: " << 100 * sum << " mm from F on the mean");
+  CHECK(sum / 10 < 0.0002);
+}
+
 TEST_CASE("sequence: the glb reads back with F, every frame at its frame rate, and each frame equal to its OBJ") {
   const SyntheticRun& run = synthetic_run();
   CAPTURE(run.r.out);

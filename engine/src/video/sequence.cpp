@@ -69,13 +69,26 @@ static std::vector<double> heights_above(const Points& P, const Target& T, doubl
 
 // Whether the frame `T` (aligned onto the neutral view) shows the face as `neutral` does around
 // every row of `at` (F's frame; NaN rows skipped): within `radius` of it, the mean distance of
-// T's points from `neutral` along its normals is within 4 standard errors of zero, plus `floor`
+// T's points from `neutral` along its normals is within 10 standard errors of zero, plus `floor`
 // for the pose's own error. A mouth that opens, a smile or a blink moves the surface under its
 // base points by a millimetre or more; the mean over the ~70 points of a patch has the depth
 // noise down to a fifth of that.
+// - The noise is the median over the patches of their points' spread: a patch that moves
+//   spreads too (an opening mouth's patch holds lip and gap), which would hide its own motion.
+// - Both views are denoised, so their noise is correlated over the denoising window, and the
+//   standard error as of independent points understates it: on the shared videos' rest frames
+//   (noisy and detected base points) the worst patch reaches 0.8 of this bound, on their first
+//   frames that move 1.0 to 1.8. (On the pixels as read, at 4 standard errors of each patch's
+//   own spread and a fifth of a spacing, the test took s07's sneer, up to frame 29, for rest:
+//   its base points were averaged into the rest, and every frame carried their motion.)
 static bool at_rest(const Target& T, const Target& neutral, const Points& at, double radius, double floor) {
   std::vector<int> ids;
   std::vector<double> d;
+  struct Patch {
+    double mean, sd;
+    int n;
+  };
+  std::vector<Patch> patches;
   for (int l = 0; l < at.rows(); ++l) {
     if (!at.row(l).allFinite()) continue;
     T.index().radius(at.row(l).transpose(), radius, ids, d);
@@ -89,10 +102,16 @@ static bool at_rest(const Target& T, const Target& neutral, const Points& at, do
       sum += h, sq += h * h, ++n;
     }
     if (n < 10) continue;  // no depth there to tell
-    const double mean = sum / n, sd = std::sqrt(std::max(0.0, sq / n - mean * mean));
-    if (std::abs(mean) > 4.0 * sd / std::sqrt(n) + floor) return false;
+    const double mean = sum / n;
+    patches.push_back({mean, std::sqrt(std::max(0.0, sq / n - mean * mean)), n});
   }
-  return true;
+  if (patches.empty()) return true;
+  std::vector<double> sd;
+  for (const Patch& p : patches) sd.push_back(p.sd);
+  std::nth_element(sd.begin(), sd.begin() + sd.size() / 2, sd.end());
+  const double noise = sd[sd.size() / 2];
+  return std::all_of(patches.begin(), patches.end(),
+                     [&](const Patch& p) { return std::abs(p.mean) <= 10.0 * noise / std::sqrt(p.n) + floor; });
 }
 
 // A frame read and posed: its target in F's frame, and its base points as read.
@@ -116,10 +135,6 @@ struct SequenceTracker::State {
   // noisy planes is biased. (R0 is smooth but covers only the face, which the expression moves:
   // aligning onto it measured worse once the expression starts.)
   Target surface;
-  // The same from the neutral view's pixels as read, for telling frames at rest
-  // (rest_base_points): at_rest's standard error takes the points' noise as independent, which
-  // denoised points are not. Only while the tracker is built.
-  Target raw_surface;
   std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
   Triangles faces;                            // F's
   std::unique_ptr<TriangleTree> tree;         // a broad phase on F's triangles, for every frame's untangle
@@ -152,6 +167,8 @@ struct SequenceTracker::State {
   std::vector<double> heights;    // per vertex of R0, its height above the neutral view
   SkinSlide slide;                // the skin's motion along itself, B's neutral view to a frame
   Points last_out;                // the last frame track() returned: no crossing F does not have
+  // The frames' mean offset from F over B's rest (rest_offset): empty until it is known.
+  Points rest_offset;
   double ms_neutral = 0;
 };
 
@@ -199,15 +216,12 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
 
   State& s = *s_;
   const bool smooth = nj.depth.smooth > 0 && extension(nj.target) == ".png";
-  JobOptions raw = nj;  // aligned, and told at rest, on the pixels as read
+  JobOptions raw = nj;  // aligned on the pixels as read
   raw.depth.smooth = 0;
   std::unique_ptr<Detector> mesh_detector;  // F's base points, where no file gives them
   if (opt_.job.detects_reference()) mesh_detector = registry.detector.create(StrategySpec::parse(kMeshLandmarksDetector));
   s.neutral = load_inputs(raw, nullptr, s.detector.get(), mesh_detector.get());
   if (s.neutral.detection) s.last_face = s.neutral.detection->face;
-  if (smooth && !opt_.job.has_neutral() && opt_.rest_seconds > 0) {
-    s.raw_surface = neutral_surface(s.neutral);
-  }
   if (smooth) {
     // The neutral view denoised as every frame is, in the same place.
     Target T = depth_to_target(read_depth_png(nj.target), read_camera(nj.camera), nj.depth, nj.target);
@@ -253,7 +267,7 @@ void SequenceTracker::rest_base_points() {
   State& s = *s_;
   const BasePoints& nb = s.neutral.base;
   if (opt_.job.has_neutral()) return;
-  const double spacing = (s.raw_surface.size() ? s.raw_surface : s.surface).spacing();
+  const double spacing = s.surface.spacing();
   Points sum = Points::Zero(nb.size(), 3);
   Eigen::VectorXd count = Eigen::VectorXd::Zero(nb.size());
   auto add = [&](const BasePoints& b, const Similarity& pose) {
@@ -266,20 +280,48 @@ void SequenceTracker::rest_base_points() {
     if (s.neutral.detection) s.last_face = s.neutral.detection->face;  // each way from the neutral's face
     for (int j = n0 + dir; j >= 0 && j < n && std::abs(j - n0) <= reach; j += dir) {
       FrameReport r;
-      const Posed f = pose_frame(j, opt_.icp, r, s.raw_surface.size() == 0);
-      if (!at_rest(f.T, s.raw_surface.size() ? s.raw_surface : s.surface, nb.target, 4 * spacing, 0.2 * spacing)) break;
+      const Posed f = pose_frame(j, opt_.icp, r);
+      if (!at_rest(f.T, s.surface, nb.target, 4 * spacing, 0.5 * spacing)) break;
       add(f.b, f.pose);
       s.rest_frames.push_back(j);
       s.rest_pose[j] = f.pose;
     }
   }
   std::sort(s.rest_frames.begin(), s.rest_frames.end());
-  s.raw_surface = Target{};
   for (int l = 0; l < nb.size(); ++l)
     if (count[l] > 0 && nb.ref_vertex[l] >= 0) s.base_shift.row(l) = s.R0.row(nb.ref_vertex[l]) - sum.row(l) / count[l];
 }
 
 const std::vector<int>& SequenceTracker::rest_frames() const { return s_->rest_frames; }
+
+int SequenceTracker::rest_end() const {
+  return s_->rest_frames.empty() ? 0 : std::max(s_->rest_frames.back(), opt_.neutral_frame);
+}
+
+// Where the frames' fit and slide put A while B rests: their mean offset from F over the
+// neutral frame and the rest frames (zero with a separate neutral image, which has no rest
+// frames). It is not zero: the frames' fit is not the neutral fit (a few iterations a frame,
+// warm-started, held where the base points put it), and on the shared videos it settles 0.3 to
+// 0.45 mm from R0, much the same before and after the performance (it is not the fit of the
+// neutral view: run to convergence on that, the frames' fit stays within 0.12 mm of R0). Every
+// frame's motion is taken from it, so that A rests where B does: the truth's rest frames 0.31 /
+// 0.43 / 0.40 -> 0.13-0.15 / 0.09-0.17 / 0.12-0.30 mm from F (s01 / s06 / s07, noisy base
+// points), and the expressions lose it too (ratio 0.466 / 0.493 / 0.461 -> 0.456 / 0.494 /
+// 0.454, with the rest test above). s07's rest frames then need no untangling: 6-7 -> 9.5-10
+// frames/s. With detected base points it helps s06 and s07 a little and costs s01 0.02.
+Points SequenceTracker::rest_offset() const {
+  const State& s = *s_;
+  Points sum = Points::Zero(s.P0.rows(), 3);
+  if (opt_.job.has_neutral()) return sum;
+  std::vector<int> frames = s.rest_frames;
+  frames.push_back(opt_.neutral_frame);
+  for (int j : frames) {
+    const Offsets& o = s.offsets[j - s.first];
+    sum += o.fit;
+    if (o.slide.size()) sum += o.slide;
+  }
+  return sum / static_cast<double>(frames.size());
+}
 
 int SequenceTracker::look_ahead() const { return static_cast<int>(std::max(s_->taps.size(), s_->flow_taps.size()) / 2); }
 
@@ -288,15 +330,18 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   if (i != s.next) throw std::logic_error("SequenceTracker::track: frames must come in order");
   ++s.next;
   const int M = look_ahead(), n = frames();
-  while (s.fitted < n && s.fitted <= i + M) {
+  // The rest's frames are fitted before the first frame is given, for rest_offset.
+  const int until = s.rest_offset.size() ? i + M : std::max(i + M, rest_end());
+  while (s.fitted < n && s.fitted <= until) {
     s.reports.emplace_back();
     s.offsets.push_back(fit_frame(s.fitted, s.reports.back()));
     ++s.fitted;
   }
   const Mesh& F = s.neutral.F;
   const auto t0 = Clock::now();
+  if (s.rest_offset.size() == 0) s.rest_offset = rest_offset();
   // Past the first and the last frame, the low-passes see them repeated.
-  Points out = s.P0;
+  Points out = s.P0 - s.rest_offset;
   const auto at = [&](int k) -> const Offsets& { return s.offsets[std::clamp(i + k, 0, n - 1) - s.first]; };
   const int m = static_cast<int>(s.taps.size() / 2), mf = static_cast<int>(s.flow_taps.size() / 2);
   for (int k = -m; k <= m; ++k) out += s.taps[m + k] * at(k).fit;
@@ -373,7 +418,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
   return out;
 }
 
-SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameReport& r, bool smooth) {
+SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameReport& r) {
   State& s = *s_;
   auto t0 = Clock::now();
   JobOptions v = opt_.job;
@@ -381,7 +426,6 @@ SequenceTracker::Posed SequenceTracker::pose_frame(int i, int icp_rounds, FrameR
   v.base_target = opt_.detects() ? "detect" : opt_.base_frames[i];
   if (!opt_.images.empty()) v.image = opt_.images[i];
   Posed f;
-  if (!smooth) v.depth.smooth = 0;
   f.b = s.ref_side;
   if (opt_.detects()) {
     BaseDetection d;

@@ -116,9 +116,11 @@ class SequenceTracker {
   struct Offsets;
   Offsets fit_frame(int i, FrameReport& report);
   struct Posed;
-  // Read (its depth denoised unless `smooth` is false), and aligned onto the neutral view.
-  Posed pose_frame(int i, int icp_rounds, FrameReport& report, bool smooth = true);
+  // Read (its depth denoised), and aligned onto the neutral view.
+  Posed pose_frame(int i, int icp_rounds, FrameReport& report);
   void rest_base_points();
+  int rest_end() const;  // the last of the neutral and the rest frames
+  Points rest_offset() const;
   struct State;
   SequenceOptions opt_;
   std::unique_ptr<State> s_;
