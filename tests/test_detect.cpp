@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <png.h>
 
+#include "builtin.hpp"
 #include "helpers.hpp"
 #include "mimic/fit/job.hpp"
 #include "png_writer.hpp"
@@ -90,6 +91,23 @@ TEST_CASE("detect: an image without a face, or of another size than the depth, i
   expect_error("-q transfer -r " + c + "/A_neutral.obj -t " + dir + "/empty_depth.png --camera " + c +
                    "/camera.json --base-ref " + c + "/A_landmarks.txt -o " + dir + "/R.obj",
                "no face found in the shading of the depth", dir + "/R.obj");
+}
+
+TEST_CASE("detect: a model file that is not dlib's is one clear error naming it, every time it is given") {
+  const std::string dir = temp_dir(), bad = dir + "/bad.dat";
+  write_file(bad, "not a model\n");
+  const auto r = run_mimic("landmarks " + std::string(MIMIC_SOURCE_DIR) + "/assets/heart/circle.obj --detector dlib68:model=" +
+                           bad + " -o " + dir + "/a.txt");
+  CAPTURE(r.out);
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, bad + ": not a dlib shape predictor model ("));
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  CHECK(!exists(dir + "/a.txt"));
+  // The model is read once per file and process (transfer and sequence hold two detectors): a
+  // file that failed fails again.
+  Registry registry;
+  register_builtin_plugins(registry);
+  for (int k = 0; k < 2; ++k) CHECK_THROWS_AS(registry.detector.create(StrategySpec::parse("dlib68:model=" + bad)), InputError);
 }
 
 TEST_CASE("detect: two fits with both views' points detected make the unmoved points one, and not the lips a jaw moved") {

@@ -3,16 +3,19 @@
 // 32 are iBUG 28-59 (base_point_names). The only file that includes dlib.
 //
 // The model is Debian's libdlib-data (/usr/share/dlib/shape_predictor_68_face_landmarks.dat,
-// 100 MB, read once per detector: about 1.8 s). Debian gives the file as CC0; the iBUG 300-W
+// 100 MB, read once per process and model file: about 1.8 s). Debian gives the file as CC0; the iBUG 300-W
 // images it was trained on are for non-commercial research, so check that before using it in
 // a product, or pass your own model (same format) with model=FILE.
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/image_transforms.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include "mimic/core/error.hpp"
 #include "mimic/strategy/registry.hpp"
@@ -23,6 +26,32 @@ namespace {
 
 constexpr const char* kDefaultModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
+// The model in `file`, read once per process: a run that finds A's points on the mesh and B's
+// on the depth holds two detectors (their face searches differ), and reading the model is most
+// of a short video's start-up. A shape predictor is only read after loading, so one copy
+// serves every detector, on any thread.
+std::shared_ptr<const dlib::shape_predictor> load_model(const std::string& file) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const dlib::shape_predictor>> models;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& model = models[file];
+  if (!model) {
+    auto m = std::make_shared<dlib::shape_predictor>();
+    try {
+      dlib::deserialize(file) >> *m;
+    } catch (const std::exception& e) {
+      models.erase(file);
+      // dlib's message runs over lines: one line of it.
+      std::string why = e.what();
+      std::replace(why.begin(), why.end(), '\n', ' ');
+      while (!why.empty() && why.back() == ' ') why.pop_back();
+      input_error(file, "not a dlib shape predictor model (" + why + ")");
+    }
+    model = std::move(m);
+  }
+  return model;
+}
+
 class Dlib68 final : public Detector {
  public:
   explicit Dlib68(const Params& p)
@@ -31,12 +60,8 @@ class Dlib68 final : public Detector {
         redetect_(p.get_int("redetect")),
         threshold_(p.get_double("threshold")) {
     if (upsample_ < 0 || upsample_ > 2) throw InputError("dlib68: upsample must be 0, 1 or 2");
-    try {
-      dlib::deserialize(model_) >> predictor_;
-    } catch (const std::exception& e) {
-      input_error(model_, std::string("not a dlib shape predictor model (") + e.what() + ")");
-    }
-    if (predictor_.num_parts() != 68) input_error(model_, "the model predicts " + std::to_string(predictor_.num_parts()) +
+    predictor_ = load_model(model_);
+    if (predictor_->num_parts() != 68) input_error(model_, "the model predicts " + std::to_string(predictor_->num_parts()) +
                                                             " points, not the 68 of the iBUG markup");
     detector_ = dlib::get_frontal_face_detector();
   }
@@ -60,7 +85,7 @@ class Dlib68 final : public Detector {
     bool tracked = false;
     if (!near.empty() && tracked_ < redetect_) {
       face = dlib::rectangle(near.u0, near.v0, near.u1 - 1, near.v1 - 1);
-      shape = predictor_(img, face);
+      shape = (*predictor_)(img, face);
       const double size = spread(shape);
       tracked = last_size_ > 0 && size > 0.8 * last_size_ && size < 1.25 * last_size_;
     }
@@ -73,7 +98,7 @@ class Dlib68 final : public Detector {
         last_size_ = 0;
         return d;
       }
-      shape = predictor_(img, face);
+      shape = (*predictor_)(img, face);
       // The predictor from boxes 10% larger and smaller and a tenth of the face higher and
       // lower: the caller picks (Detection::alternatives).
       for (double s : {0.9, 1.0, 1.1})
@@ -81,7 +106,7 @@ class Dlib68 final : public Detector {
           if (s == 1.0 && dv == 0.0) continue;
           const dlib::drectangle b = dlib::centered_rect(dlib::center(face) + dlib::dpoint(0, dv * face.height()),
                                                          s * face.width(), s * face.height());
-          d.alternatives.push_back(points(predictor_(img, dlib::rectangle(std::lround(b.left()), std::lround(b.top()),
+          d.alternatives.push_back(points((*predictor_)(img, dlib::rectangle(std::lround(b.left()), std::lround(b.top()),
                                                                           std::lround(b.right()), std::lround(b.bottom())))));
         }
     }
@@ -160,7 +185,7 @@ class Dlib68 final : public Detector {
   double last_size_ = 0.0;
   dlib::point box_offset_, box_size_;
   dlib::frontal_face_detector detector_;
-  dlib::shape_predictor predictor_;
+  std::shared_ptr<const dlib::shape_predictor> predictor_;  // shared (load_model)
 };
 
 }  // namespace
