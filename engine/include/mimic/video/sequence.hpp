@@ -120,7 +120,7 @@ class SequenceTracker {
   Posed pose_frame(int i, int icp_rounds, FrameReport& report);
   void rest_base_points();
   int rest_end() const;  // the last of the neutral and the rest frames
-  Points rest_offset() const;
+  Points rest_offset() const;  // #V by 3: the frames' mean offset from F while B rests, once they are fitted
   struct State;
   SequenceOptions opt_;
   std::unique_ptr<State> s_;
