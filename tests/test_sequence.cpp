@@ -431,11 +431,11 @@ TEST_CASE("sequence: A rests where B rests, and a slow sneer is not taken for re
   REQUIRE(r.code == 0);
   const auto rest = nlohmann::json::parse(test::read_file(out + "/sequence.json"))["neutral_fit"]["rest_frames"].get<std::vector<int>>();
   CAPTURE(nlohmann::json(rest).dump());
-  // Measured: frames 1-14. The test on the pixels as read took 1-29, the sneer's peak included,
+  // Measured: frames 1-13. The test on the pixels as read took 1-29, the sneer's peak included,
   // and averaged its base points into the rest.
   for (int k = 1; k <= 9; ++k) CHECK(std::count(rest.begin(), rest.end(), k) == 1);
   CHECK(std::none_of(rest.begin(), rest.end(), [](int k) { return k >= 16; }));
-  // The truth is F itself on frames 0-9. Measured: 0.14 mm on the mean over their vertices;
+  // The truth is F itself on frames 0-9. Measured: 0.12 mm on the mean over their vertices;
   // 0.40 before the frames' motion was taken from where their fit puts B at rest.
   const Points P = read_mesh(mimic::test::shared_path("data/sequences/s07_perform_A-id7_B-id5/A_neutral.obj")).positions();
   double sum = 0;
