@@ -172,7 +172,7 @@ TEST_CASE("detect: a video's neutral frame is the neutral view, so its first fra
                            "camera.json --frames " + dir + "/frames.txt --obj -o " + out);
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
-  // Measured: 0.38-0.41 mm on the mean over F's vertices, each of frames 0-4. When the neutral
+  // Measured: 0.22-0.39 mm on the mean over F's vertices, each of frames 0-4. When the neutral
   // frame was detected again after the rest search had moved the tracked face on to frame 19,
   // its points came out centimetres off, and frames 0-3 12.6, 9.5, 5.6 and 2.3 mm.
   const Points P = read_mesh(s + "A_neutral.obj").positions();
