@@ -3,9 +3,10 @@
 // 32 are iBUG 28-59 (base_point_names). The only file that includes dlib.
 //
 // The model is Debian's libdlib-data (/usr/share/dlib/shape_predictor_68_face_landmarks.dat,
-// 100 MB, read once per process and model file: about 1.8 s). Debian gives the file as CC0; the iBUG 300-W
-// images it was trained on are for non-commercial research, so check that before using it in
-// a product, or pass your own model (same format) with model=FILE.
+// 100 MB, read once per process and model file: 0.75 s from the page cache, about 1.8 s from
+// disk). Debian gives the file as CC0; the iBUG 300-W images it was trained on are for
+// non-commercial research, so check that before using it in a product, or pass your own model
+// (same format) with model=FILE.
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/image_transforms.h>
@@ -27,8 +28,8 @@ namespace {
 constexpr const char* kDefaultModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
 // The model in `file`, read once per process: a run that finds A's points on the mesh and B's
-// on the depth holds two detectors (their face searches differ), and reading the model is most
-// of a short video's start-up. A shape predictor is only read after loading, so one copy
+// on the depth holds two detectors (their face searches differ), and each copy would cost a
+// second of start-up and 100 MB. A shape predictor is only read after loading, so one copy
 // serves every detector, on any thread.
 std::shared_ptr<const dlib::shape_predictor> load_model(const std::string& file) {
   static std::mutex mutex;
