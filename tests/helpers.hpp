@@ -219,8 +219,9 @@ inline Eigen::MatrixX2d projected_base_points(const std::string& dir, const std:
 }
 
 // `mimic sequence` options for `count` frames of a shared video from frame `first` on (noisy
-// depth, `bases` base points: clean, noisy or detector), read from list files written into `dir`;
-// add -o. Check MIMIC_REQUIRE_SHARED(shared_path("data/sequences")) first.
+// depth, `bases` base points: clean, noisy or detector, or detect: no base-point files, B's
+// detected), read from list files written into `dir`; add -o. Check
+// MIMIC_REQUIRE_SHARED(shared_path("data/sequences")) first.
 inline std::string shared_sequence_args(const std::string& dir, int first, int count, const std::string& bases,
                                         const std::string& video = "s01_talk_A-id0_B-id1") {
   const std::string s = shared_path("data/sequences/" + video + "/");
@@ -232,9 +233,11 @@ inline std::string shared_sequence_args(const std::string& dir, int first, int c
     base += s + "landmarks/" + bases + "/" + name + ".txt\n";
   }
   write_file(dir + "/frames.txt", frames);
+  std::string args = "sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
+                     "camera.json --frames " + dir + "/frames.txt";
+  if (bases == "detect") return args;
   write_file(dir + "/bases.txt", base);
-  return "sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s + "camera.json --frames " +
-         dir + "/frames.txt --base-target " + dir + "/bases.txt";
+  return args + " --base-target " + dir + "/bases.txt";
 }
 
 }  // namespace mimic::test

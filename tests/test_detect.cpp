@@ -159,23 +159,15 @@ TEST_CASE("detect: a video without base-point files finds A's on F, goes on thro
 TEST_CASE("detect: a video's neutral frame is the neutral view, so its first frames rest at F (shared video, 24 frames)") {
   const std::string seqs = shared_path("data/sequences");
   MIMIC_REQUIRE_SHARED(seqs);
-  const std::string s = seqs + "/s01_talk_A-id0_B-id1/", dir = temp_dir(), out = dir + "/out";
+  const std::string dir = temp_dir(), out = dir + "/out";
   // B rests for frames 0-9 (the truth is F there), and the rest search looks at frames 1-19.
-  std::string frames;
-  for (int k = 0; k < 24; ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d.png", k);
-    frames += s + "depth/noisy/" + name + "\n";
-  }
-  write_file(dir + "/frames.txt", frames);
-  const auto r = run_mimic("-q sequence -r " + s + "A_neutral.obj --base-ref " + s + "A_landmarks.txt --camera " + s +
-                           "camera.json --frames " + dir + "/frames.txt --obj -o " + out);
+  const auto r = run_mimic("-q " + shared_sequence_args(dir, 0, 24, "detect") + " --obj -o " + out);
   CAPTURE(r.out);
   REQUIRE(r.code == 0);
   // Measured: 0.22-0.39 mm on the mean over F's vertices, each of frames 0-4. When the neutral
   // frame was detected again after the rest search had moved the tracked face on to frame 19,
   // its points came out centimetres off, and frames 0-3 12.6, 9.5, 5.6 and 2.3 mm.
-  const Points P = read_mesh(s + "A_neutral.obj").positions();
+  const Points P = read_mesh(seqs + "/s01_talk_A-id0_B-id1/A_neutral.obj").positions();
   for (int k = 0; k <= 4; ++k) {
     CAPTURE(k);
     CHECK((read_mesh(frame_obj(out, k)).positions() - P).rowwise().norm().mean() < 0.001);
