@@ -150,7 +150,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
     const Mesh F = read_mesh(dir + "/A_neutral.obj");
     const Points P0 = F.positions();
     const Triangles faces = F.faces();
-    const auto allowed = self_intersecting_pairs(faces, P0);
+    const OwnCrossings own(faces, self_intersecting_pairs(faces, P0));
     for (const auto& bases : opt.bases)
       for (const auto& variant : variants) {
         const int R = opt.repeat, total = N * R;
@@ -213,7 +213,7 @@ int bench_sequences(const Globals& g, const SequenceBench& opt) {
           dn[t] = b.value("do_nothing_active", 0.0);
           ig[t] = b["identity_gap_active"].is_number() ? b["identity_gap_active"].get<double>() : 0.0;
           for (const auto& pr : self_intersecting_pairs(faces, Rt))
-            if (!std::binary_search(allowed.begin(), allowed.end(), pr)) ++selfx[t];
+            if (!own.allows(pr)) ++selfx[t];
           selfx_frames += selfx[t] > 0;
           if (m >= 50) {
             ++expressive;

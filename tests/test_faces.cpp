@@ -282,7 +282,9 @@ TEST_CASE("faces: the expression view lands on the neutral one at B's true relat
 TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together rather than cross") {
   const std::string faces = shared_faces();
   MIMIC_REQUIRE_SHARED(faces);
-  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir();
+  // A = id7, whose closed lips are pressed into each other in F: the smile presses them on,
+  // past F's own contact (OwnCrossings), and untangle moves them together.
+  const std::string c = faces + "/t06_smile_A-id7_B-id5", dir = temp_dir();
   // Two fits of the smile into dir/NAME.obj; its report and its evaluation against A's truth.
   auto smile = [&](const std::string& name, const std::string& extra) {
     const std::string out = dir + "/" + name + ".obj";
@@ -298,7 +300,7 @@ TEST_CASE("faces: with B's neutral image, the smile's pressed lips move together
                      nlohmann::json::parse(read_file(out + ".eval.json"))};
   };
   const auto [rep, ev] = smile("smile", "");
-  CHECK(rep["transfer_untangled"].get<int>() > 0);  // the lips at the mouth corners touch in F
+  CHECK(rep["transfer_untangled"].get<int>() > 0);
   CHECK(rep["transfer_held_back"].get<int>() == 0);
   const auto base = nlohmann::json::parse(read_file(c + "/case.json"))["baselines_mm"];
   CAPTURE(ev.dump());
@@ -363,7 +365,9 @@ TEST_CASE("faces: the smile on a mesh four times as dense fits as the 9.4k one d
   // A's neutral mesh and B's truth, Loop-subdivided once (37k vertices): a subdivision depends on
   // the topology alone, so the truth stays exact, and the original vertices keep their ids, so
   // the base points and the narrow face (ids 0..6705) stay what they were.
-  const std::string c = faces + "/c04_smile_A-id0_B-id1", dir = temp_dir();
+  // A = id7, whose closed lips are pressed into each other in F: the smile presses them on,
+  // past F's own contact (OwnCrossings), and untangle moves them together.
+  const std::string c = faces + "/t06_smile_A-id7_B-id5", dir = temp_dir();
   for (const char* name : {"A_neutral", "B_expr_groundtruth"}) {
     mimic::TriMesh m = mimic::read_mesh(c + "/" + name + ".obj").openmesh();
     OpenMesh::Subdivider::Uniform::LoopT<mimic::TriMesh, double> loop;

@@ -503,6 +503,42 @@ TEST_CASE("metrics: a grid folded through itself self-intersects") {
   CHECK(count_self_intersections(g.faces(), p) == 0);
 }
 
+TEST_CASE("metrics: where F crosses itself, the same two sheets may cross a little elsewhere, and nothing else may") {
+  // F: a flat sheet (20 x 12, spacing 1) and a second one standing through it along y = 3, as
+  // ICT's closed lips are pressed into each other. The standing sheet's vertex rows run along z.
+  const Mesh flat = test::grid(20, 12, 1.0), standing = test::grid(20, 6, 1.0);
+  const Triangles sf = flat.faces(), ss = standing.faces();
+  const int nf = static_cast<int>(flat.n_vertices());
+  Triangles faces(sf.rows() + ss.rows(), 3);
+  faces << sf, (ss.array() + nf).matrix();
+  const auto shape = [&](double y) {  // the standing sheet at y
+    Points p(nf + standing.n_vertices(), 3);
+    p.topRows(nf) = flat.positions();
+    const Points q = standing.positions();
+    for (int v = 0; v < q.rows(); ++v) p.row(nf + v) << q(v, 0) + 0.3, y, q(v, 1) - 2.6;
+    return p;
+  };
+  const auto own_pairs = self_intersecting_pairs(faces, shape(3.2));
+  REQUIRE(!own_pairs.empty());
+  const OwnCrossings own(faces, own_pairs);
+  for (const auto& pr : own_pairs) CHECK(own.allows(pr));
+  const auto count_new = [&](const Points& p) {
+    int n = 0, strict = 0;
+    for (const auto& pr : self_intersecting_pairs(faces, p))
+      n += !own.allows(pr), strict += !std::binary_search(own_pairs.begin(), own_pairs.end(), pr);
+    return std::pair{n, strict};
+  };
+  // Moved by less than a triangle, the sheets cross in other pairs, next to F's own: allowed.
+  const auto [near, near_strict] = count_new(shape(3.7));
+  CHECK(near_strict > 0);
+  CHECK(near == 0);
+  // Moved 5 triangles on, they cross where F's sheets do not meet: new.
+  const auto [far, far_strict] = count_new(shape(8.2));
+  CHECK(far == far_strict);
+  CHECK(far > 0);
+  CHECK(OwnCrossings().allows({0, 1}) == false);
+}
+
 TEST_CASE("metrics: the hierarchy finds exactly the pairs brute force finds") {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(0.0, 1.0);

@@ -442,6 +442,14 @@ TEST_CASE("sequence: A rests where B rests, and a slow sneer is not taken for re
   for (int k = 0; k <= 9; ++k) sum += (read_mesh(frame_obj(out, k)).positions() - P).rowwise().norm().mean();
   MESSAGE("rest frames 0-9: " << 100 * sum << " mm from F on the mean");
   CHECK(sum / 10 < 0.0002);
+  // A's closed lips are pressed into each other in F: frames 0.1 mm from F crossed there in
+  // other pairs than F's, and the guard untangled 200-320 vertices of every rest frame and held
+  // 212 back at frame 12. Crossings next to F's own are F's own (OwnCrossings): none is moved.
+  const auto frames = nlohmann::json::parse(test::read_file(out + "/sequence.json"))["frames"];
+  int untangled = 0, held = 0;
+  for (const auto& f : frames) untangled += f["untangled"].get<int>(), held += f["held_back"].get<int>();
+  CHECK(held == 0);
+  CHECK(untangled < 100);
 }
 
 TEST_CASE("sequence: the glb reads back with F, every frame at its frame rate, and each frame equal to its OBJ") {
@@ -641,12 +649,11 @@ TEST_CASE("sequence: the shared video's first 15 frames give a 15-frame glb with
   CHECK(flow["flow"]["cutoff_hz"].get<double>() == 4.0);
   CHECK(flow["low_pass"]["look_ahead_frames"].get<int>() == 6);
   const Mesh F = read_mesh(root + "/A_neutral.obj");
-  const auto own = self_intersecting_pairs(F.faces(), F.positions());
-  const std::set<std::pair<int, int>> allowed(own.begin(), own.end());
+  const OwnCrossings own(F.faces(), self_intersecting_pairs(F.faces(), F.positions()));
   for (int k = 0; k < n; ++k) {
     CAPTURE(k);
     int added = 0;
-    for (const auto& p : self_intersecting_pairs(F.faces(), glb.frames[k])) added += !allowed.count(p);
+    for (const auto& p : self_intersecting_pairs(F.faces(), glb.frames[k])) added += !own.allows(p);
     CHECK(added == 0);
   }
 }

@@ -46,8 +46,8 @@ Evaluation evaluate(const Mesh& topology, const Points& R, const Points& G, cons
   const auto in_r = self_intersecting_pairs(faces, R), in_ref = self_intersecting_pairs(faces, before);
   e.self_intersections = static_cast<int>(in_r.size());
   e.self_intersections_reference = static_cast<int>(in_ref.size());
-  for (const auto& p : in_r)  // both lists are sorted
-    e.self_intersections_introduced += !std::binary_search(in_ref.begin(), in_ref.end(), p);
+  const OwnCrossings own(faces, in_ref);
+  for (const auto& p : in_r) e.self_intersections_introduced += !own.allows(p);
   return e;
 }
 

@@ -12,31 +12,30 @@
 namespace mimic {
 
 namespace {
-// Brings `crossing`, the intersecting pairs of the shape last tested that are not in `allowed`
-// (sorted), up to date for X, where only the triangles in `changed` (marked in `changed_mark`)
+// Brings `crossing`, the intersecting pairs of the shape last tested that are not F's own,
+// up to date for X, where only the triangles in `changed` (marked in `changed_mark`)
 // have a corner that moved: a pair's status can change only if one of its triangles moved.
 // `found` are X's intersecting pairs involving `changed`.
 void update_crossings(std::vector<std::pair<int, int>>& crossing, const std::vector<char>& changed_mark,
-                      const std::vector<std::pair<int, int>>& found, const std::vector<std::pair<int, int>>& allowed) {
+                      const std::vector<std::pair<int, int>>& found, const OwnCrossings& own) {
   crossing.erase(std::remove_if(crossing.begin(), crossing.end(),
                                 [&](const auto& pr) { return changed_mark[pr.first] || changed_mark[pr.second]; }),
                  crossing.end());
   for (const auto& pr : found)
-    if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+    if (!own.allows(pr)) crossing.push_back(pr);
 }
 
-// The vertices of F's own crossing pairs (`allowed`) and `rings` rings around them, as
+// The vertices of F's own crossing pairs and `rings` rings around them, as
 // connected patches: patch_of[v] is v's patch or -1, patches[c] its vertices in order.
 struct ContactPatches {
   std::vector<int> patch_of;
   std::vector<std::vector<int>> patches;
-  ContactPatches(const TriMesh& mesh, const Triangles& faces, const std::vector<std::pair<int, int>>& allowed,
-                 int rings)
+  ContactPatches(const TriMesh& mesh, const Triangles& faces, const std::vector<std::pair<int, int>>& own, int rings)
       : patch_of(mesh.n_vertices(), -1) {
     const int n = static_cast<int>(mesh.n_vertices());
     std::vector<char> near(n, 0);
     std::vector<int> front;
-    for (const auto& pr : allowed)
+    for (const auto& pr : own)
       for (int f : {pr.first, pr.second})
         for (int c = 0; c < 3; ++c)
           if (!near[faces(f, c)]) near[faces(f, c)] = 1, front.push_back(faces(f, c));
@@ -60,18 +59,17 @@ struct ContactPatches {
   }
 };
 
-// untangle, with `tree` a broad phase on F's triangles (refitted here), `allowed` F's own
 }  // namespace
 
 namespace fit_detail {
 
 
 // Moves from `prev` toward `next` as far as the surface stays clean: no intersecting pair of
-// triangles outside `allowed` (sorted) and no triangle flipped against the rest shape `rest`
+// triangles that are not F's own (`own`) and no triangle flipped against the rest shape `rest`
 // that `prev` had not flipped already (when `check_flips`). Returns the shape and counts the
 // vertices held back.
 Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree, const Points& rest, const Points& prev,
-                    const Points& next, const std::vector<std::pair<int, int>>& allowed, int rings,
+                    const Points& next, const OwnCrossings& own, int rings,
                     bool check_flips, IterationReport& rep) {
   const int n = mesh.n_vertices(), nf = static_cast<int>(faces.rows());
   Eigen::VectorXd alpha = Eigen::VectorXd::Ones(n);
@@ -81,7 +79,7 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree
   // where a vertex moved, and after the first round few do. The first round tests everything:
   // prev need not be clean, and on the faces every vertex moves anyway.
   Points X;
-  std::vector<std::pair<int, int>> crossing;  // X's intersecting pairs outside `allowed`
+  std::vector<std::pair<int, int>> crossing;  // X's intersecting pairs that are not F's own
   std::vector<char> flipped(nf, 0);           // triangles X flipped that prev had not
   std::vector<char> flipped_prev(nf, 0);      // triangles prev had flipped already
   if (check_flips)
@@ -102,11 +100,11 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree
 
     // Round 0 searches the whole mesh with the tree refitted to X, later rounds what moved.
     if (round == 0) {
-      update_crossings(crossing, changed_mark, tree.pairs(X), allowed);
+      update_crossings(crossing, changed_mark, tree.pairs(X), own);
     } else {
       if (!moving) moving = std::make_unique<MovingTriangles>(faces, X);  // on round 1's shape
       else moving->move(X, changed);
-      update_crossings(crossing, changed_mark, moving->pairs_involving(X, changed), allowed);
+      update_crossings(crossing, changed_mark, moving->pairs_involving(X, changed), own);
     }
     if (check_flips) {
       Triangles sub(changed.size(), 3);
@@ -143,14 +141,14 @@ Points guarded_step(const Mesh& mesh, const Triangles& faces, TriangleTree& tree
 
 // crossing pairs, sorted, and `rings` rings around each crossing pair's corners moved with them.
 Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, const Points& to, int max_rounds,
-                     int* moved, int* crossing_left, const std::vector<std::pair<int, int>>& allowed, bool float32,
+                     int* moved, int* crossing_left, const OwnCrossings& own, bool float32,
                      int rings) {
   const Points& P = F.positions();
   const int n = F.n_vertices(), nf = static_cast<int>(faces.rows());
   Points X = to;  // only the rows untangle moves change, so the rest stay exactly as given
-  std::vector<std::pair<int, int>> crossing;  // pairs crossing in X and not in F
+  std::vector<std::pair<int, int>> crossing;  // pairs crossing in X that are not F's own
   for (const auto& pr : tree.pairs(X))
-    if (!std::binary_search(allowed.begin(), allowed.end(), pr)) crossing.push_back(pr);
+    if (!own.allows(pr)) crossing.push_back(pr);
   std::vector<char> touched(n, 0);
   if (max_rounds > 0 && !crossing.empty()) {
     // Each round touches the corners of the crossing pairs, `rings` rings around them and the
@@ -177,7 +175,7 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
     // After kPatience rounds, a patch around such a contact with a crossing pair goes back to F's
     // own shape, moved as one by its mean offset: F's shape there crosses only where F does.
     constexpr int kPatience = 30;
-    const ContactPatches contact(mesh, faces, allowed, rings + 1);
+    const ContactPatches contact(mesh, faces, own.pairs(), rings + 1);
     const std::vector<int>& patch_of = contact.patch_of;
     const std::vector<std::vector<int>>& patches = contact.patches;
     std::vector<char> snap(patches.size(), 0);
@@ -241,7 +239,7 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
       for (int c : snapped) snap[c] = 0;
       snapped.clear();
       moving.move(X, changed);
-      update_crossings(crossing, changed_mark, moving.pairs_involving(X, changed), allowed);
+      update_crossings(crossing, changed_mark, moving.pairs_involving(X, changed), own);
       for (int f : changed) changed_mark[f] = 0;
     }
   }
@@ -258,19 +256,20 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
   const Triangles faces = F.faces();
   IterationReport rep;
   TriangleTree tree(faces, F.positions());
-  Points out = guarded_step(F, faces, tree, F.positions(), from, to, tree.pairs(F.positions()), rings, check_flips, rep);
+  Points out = guarded_step(F, faces, tree, F.positions(), from, to, OwnCrossings(faces, tree.pairs(F.positions())), rings,
+                            check_flips, rep);
   if (held_back) *held_back = rep.held_back;
   return out;
 }
 
 Points untangle(const Mesh& F, const Points& to, int max_rounds, int* moved, int* crossing_left,
-                const std::vector<std::pair<int, int>>* given, bool float32, TriangleTree* tree) {
+                const OwnCrossings* given, bool float32, TriangleTree* tree) {
   const Triangles faces = F.faces();
   // One broad phase for F's test and X's, refitted to each (as the guard's is).
-  std::unique_ptr<TriangleTree> own;
-  if (!tree) own = std::make_unique<TriangleTree>(faces, F.positions()), tree = own.get();
-  const std::vector<std::pair<int, int>> allowed = given ? *given : tree->pairs(F.positions());
-  return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, allowed, float32, 0);
+  std::unique_ptr<TriangleTree> own_tree;
+  if (!tree) own_tree = std::make_unique<TriangleTree>(faces, F.positions()), tree = own_tree.get();
+  const OwnCrossings found = given ? OwnCrossings() : OwnCrossings(faces, tree->pairs(F.positions()));
+  return untangle_with(F, faces, *tree, to, max_rounds, moved, crossing_left, given ? *given : found, float32, 0);
 }
 
 }  // namespace mimic

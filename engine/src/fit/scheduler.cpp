@@ -104,11 +104,11 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     // deformation analyses F (its ordering runs on one); with --threads 1, after it.
     auto guard_part_of_f = [&] {
       tree_ = std::make_unique<TriangleTree>(faces_, rest);
-      allowed_ = tree_->pairs(rest);
+      own_ = OwnCrossings(faces_, tree_->pairs(rest));
     };
     // (std::async's future waits in its destructor, so a throwing precompute waits for it too.)
     std::future<void> guard_part;
-    tree_.reset(), allowed_.clear();
+    tree_.reset(), own_ = OwnCrossings();
     if (options_.guard && omp_get_max_threads() > 1)
       guard_part = std::async(std::launch::async, [&] {
         omp_set_num_threads(1);
@@ -121,7 +121,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     result.ms_precompute = ms_since(t0);
   }
   const Triangles& faces = faces_;
-  const std::vector<std::pair<int, int>>& allowed = allowed_;
+  const OwnCrossings& own = own_;
   // The base points' patches reach `base_rings` unit edges from their vertex: on a denser mesh
   // of one face, as many more rings (2 rings of the 9.4k ICT mesh are 8 of its twice subdivided
   // 148k one).
@@ -150,7 +150,7 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
     rep.ms_deform = ms_since(t0);
     if (options_.guard && !options_.guard_once) {
       t0 = Clock::now();
-      next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
+      next = guarded_step(R, faces, *tree_, rest, P, next, own, options_.guard_rings, true, rep);
       rep.ms_guard = ms_since(t0);
     }
     R.set_positions(next);
@@ -242,10 +242,10 @@ TransferResult Scheduler::run(const Mesh& F, const Target& T, const BasePoints& 
         const double denser = std::min(kMaxDenser, std::max(1.0, 1.0 / edge_ratio));
         const int rings = static_cast<int>(std::lround(denser)) - 1, rounds = static_cast<int>(std::lround(100 * denser));
         int left = 0;
-        next = untangle_with(F, faces, *tree_, next, rounds, &rep.untangled, &left, allowed, false, rings);
-        if (left > 0) next = guarded_step(R, faces, *tree_, rest, rest, next, allowed, options_.guard_rings, false, rep);
+        next = untangle_with(F, faces, *tree_, next, rounds, &rep.untangled, &left, own, false, rings);
+        if (left > 0) next = guarded_step(R, faces, *tree_, rest, rest, next, own, options_.guard_rings, false, rep);
       } else {
-        next = guarded_step(R, faces, *tree_, rest, P, next, allowed, options_.guard_rings, true, rep);
+        next = guarded_step(R, faces, *tree_, rest, P, next, own, options_.guard_rings, true, rep);
       }
       rep.ms_guard = ms_since(t0);
     }

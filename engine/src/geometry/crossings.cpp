@@ -6,6 +6,7 @@
 #include <array>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include "geometry/crossings_detail.hpp"
 
@@ -230,6 +231,59 @@ std::vector<std::pair<int, int>> MovingTriangles::pairs_involving(const Points& 
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+OwnCrossings::OwnCrossings(const Triangles& faces, std::vector<std::pair<int, int>> own, int rings)
+    : own_(std::move(own)) {
+  if (own_.empty()) return;
+  const int nf = static_cast<int>(faces.rows());
+  const int nv = faces.size() ? faces.maxCoeff() + 1 : 0;
+  std::vector<int> vstart(nv + 1, 0), vface(3 * static_cast<size_t>(nf));
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) ++vstart[faces(f, c) + 1];
+  for (int v = 0; v < nv; ++v) vstart[v + 1] += vstart[v];
+  {
+    std::vector<int> fill(vstart.begin(), vstart.end() - 1);
+    for (int f = 0; f < nf; ++f)
+      for (int c = 0; c < 3; ++c) vface[fill[faces(f, c)]++] = f;
+  }
+  std::vector<std::pair<int, int>> entries;  // (triangle, 2k + side)
+  std::vector<int> stamp(nf, -1), grown;
+  for (size_t k = 0; k < own_.size(); ++k)
+    for (int side = 0; side < 2; ++side) {
+      const int label = 2 * static_cast<int>(k) + side;
+      grown.assign(1, side ? own_[k].second : own_[k].first);
+      stamp[grown[0]] = label;
+      for (int r = 0, begin = 0; r < rings; ++r) {
+        const int end = static_cast<int>(grown.size());
+        for (int i = begin; i < end; ++i)
+          for (int c = 0; c < 3; ++c) {
+            const int v = faces(grown[i], c);
+            for (int j = vstart[v]; j < vstart[v + 1]; ++j)
+              if (stamp[vface[j]] != label) stamp[vface[j]] = label, grown.push_back(vface[j]);
+          }
+        begin = end;
+      }
+      for (int t : grown) entries.emplace_back(t, label);
+    }
+  std::sort(entries.begin(), entries.end());
+  start_.assign(nf + 1, 0);
+  near_.resize(entries.size());
+  for (size_t i = 0; i < entries.size(); ++i) ++start_[entries[i].first + 1], near_[i] = entries[i].second;
+  for (int f = 0; f < nf; ++f) start_[f + 1] += start_[f];
+}
+
+bool OwnCrossings::allows(const std::pair<int, int>& pair) const {
+  if (start_.empty()) return false;
+  const int n = static_cast<int>(start_.size()) - 1;
+  if (pair.first < 0 || pair.second < 0 || pair.first >= n || pair.second >= n) return false;
+  const auto b = near_.begin();
+  const auto i0 = b + start_[pair.first], i1 = b + start_[pair.first + 1];
+  const auto j0 = b + start_[pair.second], j1 = b + start_[pair.second + 1];
+  // One side of a pair near the first triangle, the other side of the same pair near the second.
+  for (auto it = i0; it != i1; ++it)
+    if (std::binary_search(j0, j1, *it ^ 1)) return true;
+  return false;
 }
 
 }  // namespace mimic

@@ -135,7 +135,7 @@ struct SequenceTracker::State {
   // noisy planes is biased. (R0 is smooth but covers only the face, which the expression moves:
   // aligning onto it measured worse once the expression starts.)
   Target surface;
-  std::vector<std::pair<int, int>> allowed;  // F's own intersecting triangle pairs
+  OwnCrossings own;  // where F crosses itself
   Triangles faces;                            // F's
   std::unique_ptr<TriangleTree> tree;         // a broad phase on F's triangles, for every frame's untangle
   std::unique_ptr<Scheduler> frame_fit;
@@ -242,7 +242,7 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   const Points& P = s.P0 = F.positions();
   s.faces = F.faces();
   s.tree = std::make_unique<TriangleTree>(s.faces, P);
-  s.allowed = s.tree->pairs(P);
+  s.own = OwnCrossings(s.faces, s.tree->pairs(P));
   s.head = PointIndex(P);
   s.reach = 0.1 * (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
   s.pose = s.neutral.alignment.transform;
@@ -376,14 +376,14 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     if (tris.empty()) return 0;
     int n = 0;
     for (const auto& pr : self_intersecting_pairs_involving(T, y, tris))
-      n += !std::binary_search(s.allowed.begin(), s.allowed.end(), pr);
+      n += !s.own.allows(pr);
     return n;
   };
   out = stored(out);
   bool clean = !opt_.job.schedule.guard;
   for (int pass = 0; pass < 3 && !clean; ++pass) {
     int moved = 0, left = 0, held = 0;
-    Points x = untangle(F, out, 100, &moved, &left, &s.allowed, true, s.tree.get());
+    Points x = untangle(F, out, 100, &moved, &left, &s.own, true, s.tree.get());
     r.untangled += moved;
     if (left == 0) {
       // Checked once more where anything changed: untangle rounds what it moves to float32,
@@ -405,10 +405,10 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     // the float32 values may not be): count what is left, and if any, step from the last
     // frame's result, which had none, as far toward this one as stays free of them.
     int left = 0, held = 0;
-    untangle(F, out, 0, nullptr, &left, &s.allowed, true, s.tree.get());
+    untangle(F, out, 0, nullptr, &left, &s.own, true, s.tree.get());
     if (left > 0) {
       out = stored(guard_toward(F, s.last_out, out, 0, false, &held));
-      untangle(F, out, 0, nullptr, &left, &s.allowed, true, s.tree.get());
+      untangle(F, out, 0, nullptr, &left, &s.own, true, s.tree.get());
       if (left > 0) out = s.last_out, held = F.n_vertices();
       r.held_back += held;
     }

@@ -42,7 +42,7 @@ struct Evaluation {
   int flipped = 0;             // triangles of R flipped against F (against G without F)
   int self_intersections = 0;  // intersecting pairs of non-adjacent triangles in R
   int self_intersections_reference = 0;  // the same in F (or G)
-  int self_intersections_introduced = 0;  // pairs that intersect in R but not in F (or G)
+  int self_intersections_introduced = 0;  // pairs that intersect in R and are not F's (or G's) own (OwnCrossings)
 };
 
 // R, G, F: #V by 3 positions of `topology`'s mesh, world units. F and T may be null; `face`

@@ -11,7 +11,7 @@ namespace mimic {
 
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
 // the surface stays clean, as SchedulerOptions::guard describes, with F as the rest shape and
-// F's own intersections allowed; flips count only with `check_flips`. `from` must be clean
+// F's own crossings (OwnCrossings) allowed; flips count only with `check_flips`. `from` must be clean
 // in that sense (F itself is).
 Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips,
                     int* held_back = nullptr);
@@ -27,14 +27,14 @@ Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rin
 // shape there, moved as one by its mean offset. The result may still cross after `max_rounds`
 // (`crossing_left` counts the pairs): then follow with guard_toward. `moved` counts the vertices
 // changed.
-// `allowed`: F's own intersecting pairs (self_intersecting_pairs of F, sorted) where the caller
-// has them already, as a video's frames do; found here otherwise. With `float32`, every row it
+// `own`: F's own crossings (OwnCrossings of F) where the caller has them already, as a video's
+// frames do; found here otherwise. With `float32`, every row it
 // moves is rounded to float32, as a file of floats stores it, so that what it checks is what
 // is stored (rounding can close a gap of nanometres); `to` should be so rounded already.
 // `tree`: a broad phase on F's triangles the caller keeps (refitted here, so any shape of F's
 // it was last fitted to will do), as a video's frames do; built here otherwise.
 Points untangle(const Mesh& F, const Points& to, int max_rounds = 100, int* moved = nullptr,
-                int* crossing_left = nullptr, const std::vector<std::pair<int, int>>* allowed = nullptr,
+                int* crossing_left = nullptr, const OwnCrossings* own = nullptr,
                 bool float32 = false, TriangleTree* tree = nullptr);
 
 }  // namespace mimic

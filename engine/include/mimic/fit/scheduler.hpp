@@ -137,7 +137,7 @@ class Scheduler {
   SchedulerOptions options_;
   Points rest_;  // the F the deformation was last precomputed on (empty: none yet)
   Triangles faces_;
-  std::vector<std::pair<int, int>> allowed_;  // F's own intersecting triangle pairs
+  OwnCrossings own_;  // where F crosses itself
   std::unique_ptr<TriangleTree> tree_;        // the guard's broad phase, on F's triangles
 };
 

@@ -32,6 +32,30 @@ inline int count_self_intersections(const Triangles& faces, const Points& positi
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());
 }
 
+// Which crossings of a deformed F are F's own. Where F passes through itself (the ICT meshes'
+// closed lips are pressed into each other, 30 to 415 triangle pairs per identity), the smallest
+// change of shape changes which triangles of the two sheets cross, not whether they do: on the
+// shared video s07 (A = id7) a rest frame 0.1 mm from F crossed in 127 pairs F does not, and the
+// truth's own smile in 37. A pair is F's own where each of its triangles lies within `rings`
+// rings (triangles sharing a corner, ring after ring) of one side of a pair F has: at 2 rings
+// every crossing of the truth's frames of s07 but 4 is. A crossing anywhere else (the lids, two
+// sheets that do not meet in F) is new. The guard, untangle and the benches' count agree on it.
+class OwnCrossings {
+ public:
+  static constexpr int kRings = 2;
+  OwnCrossings() = default;  // a mesh with none: every crossing is new
+  // own: F's intersecting pairs (self_intersecting_pairs of F), sorted.
+  OwnCrossings(const Triangles& faces, std::vector<std::pair<int, int>> own, int rings = kRings);
+  bool allows(const std::pair<int, int>& pair) const;  // (i, j), i < j
+  const std::vector<std::pair<int, int>>& pairs() const { return own_; }
+
+ private:
+  std::vector<std::pair<int, int>> own_;
+  // Per triangle t, from start_[t] to start_[t + 1] in near_, sorted: 2k + s for each own pair
+  // k whose side s (0: first, 1: second) t lies near. Empty where F has no crossing.
+  std::vector<int> start_, near_;
+};
+
 // The broad phase of the two searches above, built once for a topology and refitted to each
 // new shape: the hierarchy stays, only its boxes are recomputed (linear in the triangles). For
 // a run of shapes that differ by a deformation, as the guard's rounds and a fit's iterations
