@@ -153,15 +153,7 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
   if (max_rounds > 0 && !crossing.empty()) {
     // Each round touches the corners of the crossing pairs, `rings` rings around them and the
     // triangles around those only.
-    std::vector<int> vface_start(n + 1, 0), vface(3 * static_cast<size_t>(nf));
-    for (int f = 0; f < nf; ++f)
-      for (int c = 0; c < 3; ++c) ++vface_start[faces(f, c) + 1];
-    for (int v = 0; v < n; ++v) vface_start[v + 1] += vface_start[v];
-    {
-      std::vector<int> fill(vface_start.begin(), vface_start.end() - 1);
-      for (int f = 0; f < nf; ++f)
-        for (int c = 0; c < 3; ++c) vface[fill[faces(f, c)]++] = f;
-    }
+    const VertexFaces around(faces, n);
     MovingTriangles moving(faces, X);
     Points sum = Points::Zero(n, 3);
     Eigen::VectorXd count = Eigen::VectorXd::Zero(n);
@@ -221,8 +213,8 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
         X.row(v) = x;
         if (float32) X.row(v) = X.row(v).cast<float>().cast<double>();
         touched[v] = 1;
-        for (int i = vface_start[v]; i < vface_start[v + 1]; ++i)
-          if (!changed_mark[vface[i]]) changed_mark[vface[i]] = 1, changed.push_back(vface[i]);
+        for (int i = around.start[v]; i < around.start[v + 1]; ++i)
+          if (!changed_mark[around.face[i]]) changed_mark[around.face[i]] = 1, changed.push_back(around.face[i]);
       };
       std::sort(snapped.begin(), snapped.end());
       for (int c : snapped) {

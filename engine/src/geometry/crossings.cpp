@@ -233,20 +233,22 @@ std::vector<std::pair<int, int>> MovingTriangles::pairs_involving(const Points& 
   return out;
 }
 
+VertexFaces::VertexFaces(const Triangles& faces, int n_vertices)
+    : start(n_vertices + 1, 0), face(3 * static_cast<size_t>(faces.rows())) {
+  const int nf = static_cast<int>(faces.rows());
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) ++start[faces(f, c) + 1];
+  for (int v = 0; v < n_vertices; ++v) start[v + 1] += start[v];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) face[fill[faces(f, c)]++] = f;
+}
+
 OwnCrossings::OwnCrossings(const Triangles& faces, std::vector<std::pair<int, int>> own, int rings)
     : own_(std::move(own)) {
   if (own_.empty()) return;
   const int nf = static_cast<int>(faces.rows());
-  const int nv = faces.size() ? faces.maxCoeff() + 1 : 0;
-  std::vector<int> vstart(nv + 1, 0), vface(3 * static_cast<size_t>(nf));
-  for (int f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) ++vstart[faces(f, c) + 1];
-  for (int v = 0; v < nv; ++v) vstart[v + 1] += vstart[v];
-  {
-    std::vector<int> fill(vstart.begin(), vstart.end() - 1);
-    for (int f = 0; f < nf; ++f)
-      for (int c = 0; c < 3; ++c) vface[fill[faces(f, c)]++] = f;
-  }
+  const VertexFaces around(faces, faces.size() ? faces.maxCoeff() + 1 : 0);
   std::vector<std::pair<int, int>> entries;  // (triangle, 2k + side)
   std::vector<int> stamp(nf, -1), grown;
   for (size_t k = 0; k < own_.size(); ++k)
@@ -259,8 +261,8 @@ OwnCrossings::OwnCrossings(const Triangles& faces, std::vector<std::pair<int, in
         for (int i = begin; i < end; ++i)
           for (int c = 0; c < 3; ++c) {
             const int v = faces(grown[i], c);
-            for (int j = vstart[v]; j < vstart[v + 1]; ++j)
-              if (stamp[vface[j]] != label) stamp[vface[j]] = label, grown.push_back(vface[j]);
+            for (int j = around.start[v]; j < around.start[v + 1]; ++j)
+              if (stamp[around.face[j]] != label) stamp[around.face[j]] = label, grown.push_back(around.face[j]);
           }
         begin = end;
       }

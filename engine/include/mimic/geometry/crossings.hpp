@@ -32,6 +32,13 @@ inline int count_self_intersections(const Triangles& faces, const Points& positi
   return static_cast<int>(self_intersecting_pairs(faces, positions).size());
 }
 
+// The triangles around each vertex: those of v are face[start[v]] to face[start[v + 1] - 1],
+// in increasing order. n_vertices: at least the largest id in `faces` plus one.
+struct VertexFaces {
+  std::vector<int> start, face;
+  VertexFaces(const Triangles& faces, int n_vertices);
+};
+
 // Which crossings of a deformed F are F's own. Where F passes through itself (the ICT meshes'
 // closed lips are pressed into each other, 30 to 415 triangle pairs per identity), the smallest
 // change of shape changes which triangles of the two sheets cross, not whether they do: on the
