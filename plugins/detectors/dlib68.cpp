@@ -67,7 +67,7 @@ class Dlib68 final : public Detector {
     detector_ = dlib::get_frontal_face_detector();
   }
 
-  Detection detect(const GreyImage& image, const PixelBox& near) override {
+  Detection detect(const GreyImage& image, const PixelBox& near, bool alternatives) override {
     Detection d;
     d.pixels.setConstant(kBasePointCount, 2, std::numeric_limits<double>::quiet_NaN());
     if (image.width <= 0 || image.height <= 0) return d;
@@ -102,14 +102,15 @@ class Dlib68 final : public Detector {
       shape = (*predictor_)(img, face);
       // The predictor from boxes 10% larger and smaller and a tenth of the face higher and
       // lower: the caller picks (Detection::alternatives).
-      for (double s : {0.9, 1.0, 1.1})
-        for (double dv : {-0.1, 0.0, 0.1}) {
-          if (s == 1.0 && dv == 0.0) continue;
-          const dlib::drectangle b = dlib::centered_rect(dlib::center(face) + dlib::dpoint(0, dv * face.height()),
-                                                         s * face.width(), s * face.height());
-          d.alternatives.push_back(points((*predictor_)(img, dlib::rectangle(std::lround(b.left()), std::lround(b.top()),
-                                                                          std::lround(b.right()), std::lround(b.bottom())))));
-        }
+      if (alternatives)
+        for (double s : {0.9, 1.0, 1.1})
+          for (double dv : {-0.1, 0.0, 0.1}) {
+            if (s == 1.0 && dv == 0.0) continue;
+            const dlib::drectangle b = dlib::centered_rect(dlib::center(face) + dlib::dpoint(0, dv * face.height()),
+                                                           s * face.width(), s * face.height());
+            d.alternatives.push_back(points((*predictor_)(
+                img, dlib::rectangle(std::lround(b.left()), std::lround(b.top()), std::lround(b.right()), std::lround(b.bottom())))));
+          }
     }
     d.pixels = points(shape);
     last_size_ = spread(shape);

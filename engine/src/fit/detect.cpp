@@ -139,7 +139,7 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
     on = "shading of " + opt.target;
   }
   const PixelBox hint = detection ? detection->face : PixelBox{};
-  Detection d = detector->detect(grey, hint);
+  Detection d = detector->detect(grey, hint, true);
   // A video's detector follows the last face without searching, and fits a face's shape to
   // whatever is there (a wall had a face): where that has no nose, the face is searched for
   // again. A video's frame whose points then have less of one than a tenth goes on without them,
@@ -147,7 +147,7 @@ void detect_base_points(const JobOptions& opt, const DepthImage& depth, const Ca
   // baseline, s06 and s07 stayed at 0.57 and 0.55); a still keeps what the search found.
   if (d.found && detection && detection->missing_ok) {
     double nose = nose_height(d.pixels, depth, cam);
-    if (nose < 0.05 && !hint.empty()) d = detector->detect(grey, PixelBox{}), nose = nose_height(d.pixels, depth, cam);
+    if (nose < 0.05 && !hint.empty()) d = detector->detect(grey, PixelBox{}, true), nose = nose_height(d.pixels, depth, cam);
     if (d.found && nose < 0.1) d.found = false, d.pixels.setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   if (d.found && !d.alternatives.empty()) d.pixels = most_face_like(d, depth, cam, base);

@@ -28,7 +28,8 @@ struct Detection {
   bool found = false;
   // Other fits of the points (each #32 by 2), from boxes about the face's: a predictor that
   // starts from a box a little off can land a whole contour off, and the caller, who knows the
-  // depth and F's base points, picks the one whose 3D shape is most like a face's (may be empty).
+  // depth and F's base points, picks the one whose 3D shape is most like a face's. Only when
+  // asked for (detect's `alternatives`), and then possibly none.
   std::vector<Eigen::MatrixX2d> alternatives;
 };
 
@@ -36,9 +37,11 @@ class Detector {
  public:
   virtual ~Detector() = default;
   // The base points in `image`. With a non-empty `near` (a video's last face), looks there
-  // first and searches the whole image only if that fails. Not finding a face is a result
-  // (found = false), not an error.
-  virtual Detection detect(const GreyImage& image, const PixelBox& near = {}) = 0;
+  // first and searches the whole image only if that fails. With `alternatives`, also other
+  // fits to choose from (Detection::alternatives): `mimic landmarks` does not ask, as each costs
+  // about what the fit does (dlib68: 8 more predictor runs a face found, on each of A's 74
+  // views). Not finding a face is a result (found = false), not an error.
+  virtual Detection detect(const GreyImage& image, const PixelBox& near = {}, bool alternatives = false) = 0;
 };
 
 }  // namespace mimic
