@@ -11,8 +11,8 @@ namespace mimic {
 
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
 // the surface stays clean, as SchedulerOptions::guard describes, with F as the rest shape and
-// F's own crossings (OwnCrossings) allowed; flips count only with `check_flips`. `from` must be clean
-// in that sense (F itself is).
+// F's own crossings (OwnCrossings) allowed; flips count only with `check_flips`. `from` must
+// be clean in that sense (F itself is).
 Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips,
                     int* held_back = nullptr);
 

@@ -38,9 +38,9 @@ class Detector {
   virtual ~Detector() = default;
   // The base points in `image`. With a non-empty `near` (a video's last face), looks there
   // first and searches the whole image only if that fails. With `alternatives`, also other
-  // fits to choose from (Detection::alternatives): `mimic landmarks` does not ask, as each costs
-  // about what the fit does (dlib68: 8 more predictor runs a face found, on each of A's 74
-  // views). Not finding a face is a result (found = false), not an error.
+  // fits to choose from (Detection::alternatives); each costs another run of the shape fit
+  // (dlib68: 8 more for every face found), so `mimic landmarks`, on its 67 views of A, does
+  // not ask. Not finding a face is a result (found = false), not an error.
   virtual Detection detect(const GreyImage& image, const PixelBox& near = {}, bool alternatives = false) = 0;
 };
 
