@@ -172,6 +172,17 @@ TEST_CASE("detect: a video's neutral frame is the neutral view, so its first fra
     CAPTURE(k);
     CHECK((read_mesh(frame_obj(out, k)).positions() - P).rowwise().norm().mean() < 0.001);
   }
+  // What the start costs, by part: A's points found on F and the neutral view's on B are parts
+  // of their own, and the parts are the whole.
+  const auto neutral = nlohmann::json::parse(read_file(out + "/sequence.json"))["neutral_fit"];
+  double sum = 0;
+  for (const char* part : {"base_ref", "detect", "load", "fit", "precompute", "rest"}) {
+    CAPTURE(part);
+    REQUIRE(neutral["ms_parts"].contains(part));
+    CHECK(neutral["ms_parts"][part].get<double>() > 0);
+    sum += neutral["ms_parts"][part].get<double>();
+  }
+  CHECK(std::abs(sum - neutral["ms"].get<double>()) < 1.0);
 }
 
 TEST_CASE("detect: two fits with no base-point file at all find A's and B's, and A moves closer to its truth than doing nothing") {

@@ -53,6 +53,14 @@ std::shared_ptr<const dlib::shape_predictor> load_model(const std::string& file)
   return model;
 }
 
+// dlib's HOG face detector, decoded once per process: get_frontal_face_detector() decodes its
+// compressed model on every call (0.45-0.75 s here), where a copy costs 0.1 ms. Each detector
+// keeps its own copy (its scratch space is its own).
+const dlib::frontal_face_detector& face_search_model() {
+  static const dlib::frontal_face_detector model = dlib::get_frontal_face_detector();
+  return model;
+}
+
 class Dlib68 final : public Detector {
  public:
   explicit Dlib68(const Params& p)
@@ -64,7 +72,7 @@ class Dlib68 final : public Detector {
     predictor_ = load_model(model_);
     if (predictor_->num_parts() != 68) input_error(model_, "the model predicts " + std::to_string(predictor_->num_parts()) +
                                                             " points, not the 68 of the iBUG markup");
-    detector_ = dlib::get_frontal_face_detector();
+    detector_ = face_search_model();
   }
 
   Detection detect(const GreyImage& image, const PixelBox& near, bool alternatives) override {

@@ -94,10 +94,12 @@ Inputs load_inputs(const JobOptions& opt, const Inputs* reference, Detector* det
     in.base.names = reference->base.names;
   } else {
     in.F = read_mesh(opt.reference);
+    const auto t_base = Clock::now();
     if (opt.detects_reference())
       in.reference_detected = fit_detail::detect_reference_base(opt, in.F, reference_detector, in.base);
     else
       read_reference_base(opt.base_reference, in.F, in.base);
+    in.ms_reference_base = ms_since(t_base);
   }
   read_view(opt, in.T, in.base, detector, opt.detects() ? &in.detection.emplace() : nullptr);
   for (int l = 0; l < in.base.size(); ++l)

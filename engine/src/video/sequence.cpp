@@ -170,6 +170,7 @@ struct SequenceTracker::State {
   // The frames' mean offset from F over B's rest (rest_offset): empty until it is known.
   Points rest_offset;
   double ms_neutral = 0;
+  NeutralCost neutral_cost;
 };
 
 SequenceTracker::~SequenceTracker() = default;
@@ -177,6 +178,7 @@ const Mesh& SequenceTracker::reference() const { return s_->neutral.F; }
 const Inputs& SequenceTracker::neutral() const { return s_->neutral; }
 const Points& SequenceTracker::neutral_fit() const { return s_->R0; }
 double SequenceTracker::ms_neutral() const { return s_->ms_neutral; }
+const SequenceTracker::NeutralCost& SequenceTracker::ms_neutral_parts() const { return s_->neutral_cost; }
 int SequenceTracker::flow_nodes() const { return s_->slide.nodes(); }
 
 SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions options)
@@ -229,8 +231,15 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
     if (nj.align != "none") T.transform(S.scale, S.rotation, S.translation);
     s.neutral.T = std::move(T);
   }
+  NeutralCost& cost = s.neutral_cost;
+  cost.base_ref = s.neutral.ms_reference_base;
+  cost.detect = s.neutral.detection ? s.neutral.detection->ms : 0.0;
+  cost.load = ms_since(t0) - cost.base_ref - cost.detect;
+  auto t1 = Clock::now();
   const Mesh& F = s.neutral.F;
   s.R0 = neutral_fit.run(F, s.neutral.T, s.neutral.base).positions;
+  cost.fit = ms_since(t1);
+  t1 = Clock::now();
   s.R1 = s.R0;
   s.rest = F.at_rest(s.R0);
   const FitLengths lengths = fit_lengths(sched, F, s.neutral.base);  // R0's fit, on F
@@ -254,7 +263,10 @@ SequenceTracker::SequenceTracker(const Registry& registry, SequenceOptions optio
   s.taps = low_pass_taps(opt_.cutoff, opt_.fps);
   s.last_out = P;
   s.base_shift = Points::Zero(s.ref_side.size(), 3);
+  cost.precompute = ms_since(t1);
+  t1 = Clock::now();
   rest_base_points();
+  cost.rest = ms_since(t1);
   s.ms_neutral = ms_since(t0);
 }
 

@@ -28,6 +28,9 @@ std::string sequence_json(const SequenceOptions& opt, const SequenceTracker& tra
                       {"target_points", tracker.neutral().T.size()},
                       {"rest_frames", tracker.rest_frames()},
                       {"warnings", tracker.neutral().warnings}, {"ms", tracker.ms_neutral()}};
+  const auto& cost = tracker.ms_neutral_parts();
+  j["neutral_fit"]["ms_parts"] = {{"base_ref", cost.base_ref}, {"detect", cost.detect}, {"load", cost.load},
+                                  {"fit", cost.fit}, {"precompute", cost.precompute}, {"rest", cost.rest}};
   json list = json::array();
   double load = 0, align = 0, fit = 0, transfer = 0, write = 0, detect = 0;
   int missing = 0, lost = 0;

@@ -98,6 +98,13 @@ class SequenceTracker {
   const Inputs& neutral() const;  // the neutral view, in F's frame
   const Points& neutral_fit() const;  // R0
   double ms_neutral() const;      // loading and fitting the neutral view
+  // ms_neutral's parts: F's base points (read, or found on F), the neutral view's (found, where
+  // no file gives them), the rest of reading and aligning, the fit, the frames' precompute, and
+  // the search for the frames that show B at rest (rest_frames).
+  struct NeutralCost {
+    double base_ref = 0, detect = 0, load = 0, fit = 0, precompute = 0, rest = 0;
+  };
+  const NeutralCost& ms_neutral_parts() const;
   int flow_nodes() const;         // DepthFlow's nodes; 0 with it off
   int frames() const { return static_cast<int>(opt_.frames.size()); }
 
