@@ -117,7 +117,7 @@ struct Inputs {
   std::optional<BaseDetection> detection;  // where the target's base points were detected
   std::string reference_detected;  // where F's were: their file's text (reference_base_text), else empty
   double ms_load = 0.0, ms_align = 0.0;
-  double ms_reference_base = 0.0;  // of ms_load: F's base points read or, detected, found
+  double ms_reference_base = 0.0;  // of ms_load: reading F's base points, or finding them on F
 };
 
 // With `reference`, inputs loaded from the same opt.reference and opt.base_reference: F and its
