@@ -361,7 +361,9 @@ namespace {
 // A report without its times ("ms" objects and frames/s), the one thing a rerun may change.
 nlohmann::json without_times(nlohmann::json j) {
   if (j.is_object()) {
-    j.erase("ms");
+    // Times are under "ms" or "ms_<what>" (sequence.json's neutral_fit.ms_parts), and frames/s.
+    for (auto it = j.begin(); it != j.end();)
+      it = it.key() == "ms" || it.key().rfind("ms_", 0) == 0 ? j.erase(it) : std::next(it);
     j.erase("frames_per_second");
     for (auto& [key, value] : j.items()) value = without_times(value);
   } else if (j.is_array()) {
