@@ -244,12 +244,14 @@ Points untangle_with(const Mesh& F, const Triangles& faces, TriangleTree& tree, 
 
 using namespace fit_detail;
 
-Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips, int* held_back) {
+Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips, int* held_back,
+                    const OwnCrossings* given, TriangleTree* tree) {
   const Triangles faces = F.faces();
   IterationReport rep;
-  TriangleTree tree(faces, F.positions());
-  Points out = guarded_step(F, faces, tree, F.positions(), from, to, OwnCrossings(faces, tree.pairs(F.positions())), rings,
-                            check_flips, rep);
+  std::unique_ptr<TriangleTree> own_tree;
+  if (!tree) own_tree = std::make_unique<TriangleTree>(faces, F.positions()), tree = own_tree.get();
+  const OwnCrossings found = given ? OwnCrossings() : OwnCrossings(faces, tree->pairs(F.positions()));
+  Points out = guarded_step(F, faces, *tree, F.positions(), from, to, given ? *given : found, rings, check_flips, rep);
   if (held_back) *held_back = rep.held_back;
   return out;
 }

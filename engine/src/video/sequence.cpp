@@ -409,7 +409,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
       }
       x = std::move(y);
     }
-    out = stored(guard_toward(F, s.P0, x, 0, false, &held));
+    out = stored(guard_toward(F, s.P0, x, 0, false, &held, &s.own, s.tree.get()));
     r.held_back += held;
   }
   if (!clean) {
@@ -419,7 +419,7 @@ Points SequenceTracker::track(int i, FrameReport& r) {
     int left = 0, held = 0;
     untangle(F, out, 0, nullptr, &left, &s.own, true, s.tree.get());
     if (left > 0) {
-      out = stored(guard_toward(F, s.last_out, out, 0, false, &held));
+      out = stored(guard_toward(F, s.last_out, out, 0, false, &held, &s.own, s.tree.get()));
       untangle(F, out, 0, nullptr, &left, &s.own, true, s.tree.get());
       if (left > 0) out = s.last_out, held = F.n_vertices();
       r.held_back += held;

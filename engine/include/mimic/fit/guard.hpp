@@ -12,9 +12,9 @@ namespace mimic {
 // The guard on its own: moves from `from` toward `to` (#V by 3 each, F's topology) as far as
 // the surface stays clean, as SchedulerOptions::guard describes, with F as the rest shape and
 // F's own crossings (OwnCrossings) allowed; flips count only with `check_flips`. `from` must
-// be clean in that sense (F itself is).
+// be clean in that sense (F itself is). `own` and `tree` as untangle's below.
 Points guard_toward(const Mesh& F, const Points& from, const Points& to, int rings, bool check_flips,
-                    int* held_back = nullptr);
+                    int* held_back = nullptr, const OwnCrossings* own = nullptr, TriangleTree* tree = nullptr);
 
 // Where `to` (#V by 3, F's topology) passes through itself and F does not, moves the two
 // parts together instead: the corners of each crossing pair go halfway to the pair's mean offset
